@@ -1,0 +1,330 @@
+"""The superelement HDF5 file: the one contract between `reduce` and `dynamics`.
+
+Pure NumPy + h5py, imported by both halves: `reduce` writes with :func:`write`,
+`dynamics` reads with :func:`read`.  The schema is documented in
+``docs/superelement-file.md``; this module is its executable form and the two must
+change together (bump :data:`SCHEMA_VERSION`).
+
+Coordinates and their order (paper Eqs. 3, 6c, 15):
+
+* boundary coordinates μ̄ = (ū^p, φ̄^p, ū^q, φ̄^q), 12 entries, in the local frame
+  (ēX, ēY, ēZ) of Sect. 2.1.1 -- the order of the rows of M̄;
+* deformation coordinates ε = (ε1 … ε6) of Eq. (14b) -- the first six rows of S;
+* generalized coordinates η̄ = (η̄_d^p, η̄_d^q, η̄_f) (Eq. 15), m entries, shared
+  by S̄, M̄ and S after the boundary / deformation block.
+
+Matrices: S̄ (Eq. 8, order (μ̄_e, η̄)), M̄ (Eq. 11, order (μ̄, η̄)) and S (Eq. 20,
+order (ε, η̄)) with A = diag(1, 1/l0, −1/l0, 1/l0, −1/l0, 1/l0) (Eq. 18b).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from dynamics.exceptions import SchemaVersionError, SuperelementFileError
+
+#: Schema version written by this code, "MAJOR.MINOR".  A reader accepts any file of
+#: the same MAJOR (a newer MINOR only adds optional items, which are ignored with a
+#: warning) and refuses any other MAJOR.
+SCHEMA_VERSION = "1.0"
+FORMAT_NAME = "superelement"
+
+#: Names of the 12 boundary coordinates μ̄ (Eq. 3), in order.
+MU_NAMES = (
+    "u_X^p", "u_Y^p", "u_Z^p", "phi_X^p", "phi_Y^p", "phi_Z^p",
+    "u_X^q", "u_Y^q", "u_Z^q", "phi_X^q", "phi_Y^q", "phi_Z^q",
+)
+#: Names of the 6 deformation coordinates ε (Eq. 14b), in order.
+EPSILON_NAMES = ("elongation", "torsion", "bending_Y^p", "bending_Y^q", "bending_Z^p",
+                 "bending_Z^q")
+#: Columns of V_e (Eq. 6b): the positions of μ̄_e (Eq. 6c) inside μ̄ (0-based).
+MU_E_INDEX = (6, 9, 4, 10, 5, 11)
+#: Kinds of the generalized coordinates η̄ (Eq. 15), in the order they must appear.
+ETA_KINDS = ("deformable_p", "deformable_q", "normal")
+
+
+def a_matrix(l0: float) -> np.ndarray:
+    """A of Eq. (18b): μ̄_e = A ε for small deformations."""
+    return np.diag([1.0, 1.0 / l0, -1.0 / l0, 1.0 / l0, -1.0 / l0, 1.0 / l0])
+
+
+def s_from_s_bar(s_bar: np.ndarray, l0: float) -> np.ndarray:
+    """S = [A 0; 0 I]ᵀ S̄ [A 0; 0 I] (Eq. 20)."""
+    n = s_bar.shape[0]
+    t = np.eye(n)
+    t[:6, :6] = a_matrix(l0)
+    return t.T @ s_bar @ t
+
+
+@dataclass(frozen=True)
+class InterfaceTrace:
+    """The displacement field a deformable-interface mode imposes on its interface.
+
+    Attributes:
+        side: "p" or "q".
+        identifier: string that is equal for two modes that impose the same field
+            (Sect. 4.1); see ``docs/superelement-file.md``.
+        points: (k, 3) interface node positions relative to the boundary node of
+            ``side``, components in the local frame (ēX, ēY, ēZ) [m].
+        displacements: (k, 3) displacement of those nodes for a unit coordinate,
+            components in the local frame [m per unit η̄].
+    """
+
+    side: str
+    identifier: str
+    points: np.ndarray
+    displacements: np.ndarray
+
+
+@dataclass(frozen=True)
+class SuperelementData:
+    """Everything a superelement file holds, validated on construction.
+
+    Attributes:
+        l0: reference length |r_q − r_p| [m].
+        r_p, r_q: positions of boundary nodes p and q in the global frame [m].
+        R0: (3, 3) initial orientation; columns are ēX, ēY, ēZ in the global frame.
+        S_bar: (6+m, 6+m) reduced stiffness, Eq. (8), order (μ̄_e, η̄) [SI].
+        M_bar: (12+m, 12+m) reduced mass, Eq. (11), order (μ̄, η̄) [SI].
+        eta_names: names of the m generalized coordinates η̄.
+        eta_kinds: kind of each η̄ ("deformable_p", "deformable_q" or "normal").
+        traces: the interface trace of every deformable-interface coordinate, keyed
+            by its name.
+        normal_frequencies_hz: fixed-interface natural frequencies [Hz] of the
+            "normal" coordinates, in order.
+        provenance: JSON-serialisable dict (mesh, materials, software, spec, ...).
+        timings: stage name -> wall time [s].
+    """
+
+    l0: float
+    r_p: np.ndarray
+    r_q: np.ndarray
+    R0: np.ndarray
+    S_bar: np.ndarray
+    M_bar: np.ndarray
+    eta_names: tuple[str, ...] = ()
+    eta_kinds: tuple[str, ...] = ()
+    traces: dict[str, InterfaceTrace] = field(default_factory=dict)
+    normal_frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    provenance: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        _validate(self)
+
+    @property
+    def n_eta(self) -> int:
+        """Number m of generalized coordinates η̄."""
+        return len(self.eta_names)
+
+    @property
+    def S(self) -> np.ndarray:  # noqa: N802 - the paper's symbol
+        """S of Eq. (20), order (ε, η̄)."""
+        return s_from_s_bar(self.S_bar, self.l0)
+
+    def eta_index(self, kind: str) -> np.ndarray:
+        """Positions (0-based, within η̄) of the coordinates of one kind."""
+        return np.array([i for i, k in enumerate(self.eta_kinds) if k == kind], dtype=int)
+
+
+def _fail(msg: str, path: str | os.PathLike | None = None) -> None:
+    where = f"{path}: " if path is not None else ""
+    raise SuperelementFileError(where + msg)
+
+
+def _validate(d: SuperelementData, path=None) -> None:  # noqa: C901 - a flat list of checks
+    m = len(d.eta_names)
+    if len(d.eta_kinds) != m:
+        _fail(f"{m} η̄ names but {len(d.eta_kinds)} kinds", path)
+    bad = [k for k in d.eta_kinds if k not in ETA_KINDS]
+    if bad:
+        _fail(f"unknown η̄ kind(s) {bad}; allowed: {ETA_KINDS}", path)
+    order = [ETA_KINDS.index(k) for k in d.eta_kinds]
+    if order != sorted(order):
+        _fail("η̄ must be ordered (deformable_p…, deformable_q…, normal…) as in Eq. (15)", path)
+    if len(set(d.eta_names)) != m:
+        _fail("η̄ names are not unique", path)
+    if not (np.isfinite(d.l0) and d.l0 > 0):
+        _fail(f"l0 must be a positive number, got {d.l0}", path)
+    for name, shape in (("r_p", (3,)), ("r_q", (3,)), ("R0", (3, 3)),
+                        ("S_bar", (6 + m, 6 + m)), ("M_bar", (12 + m, 12 + m))):
+        a = np.asarray(getattr(d, name))
+        if a.shape != shape:
+            _fail(f"{name} has shape {a.shape}, expected {shape} (m = {m} η̄ coordinates)", path)
+        if not np.all(np.isfinite(a)):
+            _fail(f"{name} contains NaN or Inf", path)
+    if not np.allclose(d.R0.T @ d.R0, np.eye(3), atol=1e-10) or np.linalg.det(d.R0) < 0:
+        _fail("R0 is not a proper rotation matrix", path)
+    chord = np.asarray(d.r_q) - np.asarray(d.r_p)
+    if abs(np.linalg.norm(chord) - d.l0) > 1e-9 * max(1.0, d.l0):
+        _fail(f"l0 = {d.l0} differs from |r_q − r_p| = {np.linalg.norm(chord)}", path)
+    if not np.allclose(d.R0[:, 0], chord / d.l0, atol=1e-9):
+        _fail("the first column of R0 (ēX) does not point from p to q", path)
+    for name in ("S_bar", "M_bar"):
+        a = getattr(d, name)
+        if not np.allclose(a, a.T, rtol=0, atol=1e-9 * np.abs(a).max()):
+            _fail(f"{name} is not symmetric", path)
+    n_normal = len(d.eta_index("normal"))
+    if len(d.normal_frequencies_hz) != n_normal:
+        _fail(f"{n_normal} normal coordinates but {len(d.normal_frequencies_hz)} frequencies",
+              path)
+    for name, kind in zip(d.eta_names, d.eta_kinds, strict=True):
+        if kind == "normal":
+            continue
+        tr = d.traces.get(name)
+        if tr is None:
+            _fail(f"deformable-interface coordinate {name!r} has no interface trace", path)
+        if tr.side != kind[-1]:
+            _fail(f"trace of {name!r} is on side {tr.side!r} but the coordinate is {kind}", path)
+        if tr.points.shape != tr.displacements.shape or tr.points.ndim != 2 or \
+                tr.points.shape[1] != 3:
+            _fail(f"trace of {name!r} has inconsistent shapes", path)
+
+
+# --------------------------------------------------------------------------- writing
+def write(path: str | os.PathLike, data: SuperelementData) -> Path:
+    """Write ``data`` to ``path`` atomically (a temporary file, then a rename).
+
+    A crash mid-write leaves at most a ``.tmp`` file next to ``path``, never a
+    truncated file under the final name.  Returns the final path.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            _write_groups(f, data)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _strings(values) -> np.ndarray:
+    return np.array(list(values), dtype=h5py.string_dtype("utf-8"))
+
+
+def _write_groups(f: h5py.File, d: SuperelementData) -> None:
+    f.attrs["format"] = FORMAT_NAME
+    f.attrs["schema_version"] = SCHEMA_VERSION
+    f.attrs["units"] = "SI: m, kg, s, N, Pa; rotations in rad"
+    g = f.create_group("frame")
+    g["l0"] = float(d.l0)
+    g["r_p"] = np.asarray(d.r_p, float)
+    g["r_q"] = np.asarray(d.r_q, float)
+    g["R0"] = np.asarray(d.R0, float)
+    g = f.create_group("matrices")
+    g["S_bar"] = d.S_bar
+    g["M_bar"] = d.M_bar
+    g["S"] = d.S
+    g["A"] = a_matrix(d.l0)
+    g = f.create_group("coordinates")
+    g["mu_names"] = _strings(MU_NAMES)
+    g["epsilon_names"] = _strings(EPSILON_NAMES)
+    g["eta_names"] = _strings(d.eta_names)
+    g["eta_kinds"] = _strings(d.eta_kinds)
+    g["eta_identifiers"] = _strings(
+        d.traces[n].identifier if k != "normal" else ""
+        for n, k in zip(d.eta_names, d.eta_kinds, strict=True))
+    g = f.create_group("normal_modes")
+    g["frequencies_hz"] = np.asarray(d.normal_frequencies_hz, float)
+    g = f.create_group("interface_traces")
+    for name, tr in d.traces.items():
+        h = g.create_group(name)
+        h.attrs["side"] = tr.side
+        h.attrs["identifier"] = tr.identifier
+        h["points"] = np.asarray(tr.points, float)
+        h["displacements"] = np.asarray(tr.displacements, float)
+    g = f.create_group("provenance")
+    g.attrs["json"] = json.dumps(d.provenance, sort_keys=True, default=str)
+    g.attrs["timings_json"] = json.dumps(d.timings, sort_keys=True)
+
+
+# --------------------------------------------------------------------------- reading
+def read(path: str | os.PathLike) -> SuperelementData:
+    """Read and validate a superelement file.
+
+    Raises:
+        SuperelementFileError: the file is missing, not HDF5, not a superelement
+            file, incomplete or inconsistent (the message says which).
+        SchemaVersionError: the file's schema MAJOR version is not ours.
+    """
+    path = Path(path)
+    if not path.is_file():
+        _fail("no such file", path)
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        _fail(f"not a readable HDF5 file ({exc})", path)
+    with f:
+        _check_version(f, path)
+        try:
+            data = _read_groups(f)
+        except KeyError as exc:
+            _fail(f"missing item {exc} (damaged or incomplete file)", path)
+        except SuperelementFileError as exc:
+            _fail(str(exc), path)
+    return data
+
+
+def _check_version(f: h5py.File, path) -> None:
+    if f.attrs.get("format") != FORMAT_NAME:
+        _fail(f"not a superelement file (format attribute {f.attrs.get('format')!r})", path)
+    version = str(f.attrs.get("schema_version", ""))
+    try:
+        major, minor = (int(x) for x in version.split("."))
+    except ValueError:
+        raise SchemaVersionError(f"{path}: unreadable schema_version {version!r}") from None
+    our_major, our_minor = (int(x) for x in SCHEMA_VERSION.split("."))
+    if major != our_major:
+        raise SchemaVersionError(
+            f"{path}: schema version {version} is not supported by this reader "
+            f"(it reads {our_major}.x); re-export the superelement with a matching `reduce`")
+    if minor > our_minor:
+        warnings.warn(f"{path}: schema {version} is newer than {SCHEMA_VERSION}; "
+                      "items this reader does not know are ignored", stacklevel=3)
+
+
+def _str_list(ds) -> tuple[str, ...]:
+    return tuple(s.decode() if isinstance(s, bytes) else str(s) for s in ds[()])
+
+
+def _read_groups(f: h5py.File) -> SuperelementData:
+    names = _str_list(f["coordinates/eta_names"])
+    kinds = _str_list(f["coordinates/eta_kinds"])
+    traces = {}
+    for name, kind in zip(names, kinds, strict=False):
+        if kind == "normal":
+            continue
+        if name not in f["interface_traces"]:
+            continue  # reported by validation
+        h = f["interface_traces"][name]
+        traces[name] = InterfaceTrace(side=str(h.attrs["side"]),
+                                      identifier=str(h.attrs["identifier"]),
+                                      points=h["points"][()],
+                                      displacements=h["displacements"][()])
+    data = SuperelementData(
+        l0=float(f["frame/l0"][()]), r_p=f["frame/r_p"][()], r_q=f["frame/r_q"][()],
+        R0=f["frame/R0"][()], S_bar=f["matrices/S_bar"][()], M_bar=f["matrices/M_bar"][()],
+        eta_names=names, eta_kinds=kinds, traces=traces,
+        normal_frequencies_hz=f["normal_modes/frequencies_hz"][()],
+        provenance=json.loads(f["provenance"].attrs["json"]),
+        timings=json.loads(f["provenance"].attrs["timings_json"]),
+    )
+    s_file = f["matrices/S"][()]
+    if s_file.shape != data.S.shape or not np.allclose(
+            s_file, data.S, rtol=1e-10, atol=1e-12 * np.abs(data.S).max()):
+        raise SuperelementFileError("stored S differs from [A;I]ᵀ S̄ [A;I] (Eq. 20)")
+    return data
