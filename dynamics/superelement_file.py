@@ -19,6 +19,7 @@ order (ε, η̄)) with A = diag(1, 1/l0, −1/l0, 1/l0, −1/l0, 1/l0) (Eq. 18b)
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -62,6 +63,26 @@ def s_from_s_bar(s_bar: np.ndarray, l0: float) -> np.ndarray:
     t = np.eye(n)
     t[:6, :6] = a_matrix(l0)
     return t.T @ s_bar @ t
+
+
+def trace_fingerprint(points: np.ndarray, displacements: np.ndarray, rel: float = 1e-6) -> str:
+    """A content fingerprint of an interface trace, used as its default identifier.
+
+    Points are quantized to ``rel`` times the interface size and displacements to
+    ``rel`` times their largest magnitude, sorted by point, and hashed.  Two traces
+    of the same field on the same nodes get the same fingerprint; values that
+    straddle a quantization step can differ, which is why `dynamics` falls back to
+    comparing the traces themselves (``docs/superelement-file.md``).
+    """
+    points = np.asarray(points, float)
+    displacements = np.asarray(displacements, float)
+    size = max(float(np.ptp(points, axis=0).max()) if len(points) else 0.0, 1e-300)
+    scale = max(float(np.abs(displacements).max()) if len(points) else 0.0, 1e-300)
+    qp = np.round(points / (rel * size)).astype(np.int64)
+    qd = np.round(displacements / (rel * scale)).astype(np.int64)
+    order = np.lexsort(qp.T[::-1])
+    digest = hashlib.sha256(qp[order].tobytes() + qd[order].tobytes()).hexdigest()
+    return "trace:" + digest[:20]
 
 
 @dataclass(frozen=True)
@@ -126,7 +147,7 @@ class SuperelementData:
         return len(self.eta_names)
 
     @property
-    def S(self) -> np.ndarray:  # noqa: N802 - the paper's symbol
+    def S(self) -> np.ndarray:
         """S of Eq. (20), order (ε, η̄)."""
         return s_from_s_bar(self.S_bar, self.l0)
 

@@ -1,0 +1,1 @@
+"""Analyses: static equilibrium, linearized eigenfrequencies, time integration."""

@@ -1,0 +1,1 @@
+"""Elements of the multibody model, one element type per module."""
