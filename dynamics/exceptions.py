@@ -30,3 +30,7 @@ class InterfaceCompatibilityError(ModelError):
 
 class ConvergenceError(SuperelementError, RuntimeError):
     """A nonlinear or eigenvalue solver did not converge."""
+
+
+class MeshError(SuperelementError, ValueError):
+    """A mesh cannot be built as asked (bad geometry parameter, empty group, inverted element)."""

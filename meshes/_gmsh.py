@@ -1,0 +1,151 @@
+"""Shared gmsh plumbing of the mesh builders: session, selection, meshing, writing, summary.
+
+gmsh keeps one global model state; `session` confines it to a ``with`` block so a builder
+leaves nothing behind (it finalizes gmsh if it initialized it, else removes its model).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import types
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import gmsh
+import numpy as np
+
+from dynamics.exceptions import MeshError
+from meshes.info import MeshInfo
+
+logger = logging.getLogger(__name__)
+
+_CELL_NAMES = {4: "tetrahedron", 5: "hexahedron"}  # gmsh family of the first-order type
+
+
+@contextlib.contextmanager
+def session(name: str) -> Iterator[None]:
+    """Run the body with a fresh, quiet gmsh model called ``name``, then clean up."""
+    owner = not gmsh.isInitialized()
+    if owner:
+        gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add(name)
+        yield
+    finally:
+        if owner:
+            gmsh.finalize()
+        else:
+            gmsh.model.remove()
+
+
+def entities_on_plane(axis: int, value: float, dim: int = 2) -> list[int]:
+    """Tags of the ``dim``-entities that lie in the plane ``x[axis] = value``."""
+    lo, hi = _model_bbox()
+    eps = 1e-6 * float(np.max(hi - lo))
+    lo, hi = lo - eps, hi + eps
+    lo[axis], hi[axis] = value - eps, value + eps
+    return [tag for _, tag in gmsh.model.getEntitiesInBoundingBox(*lo, *hi, dim=dim)]
+
+
+def _model_bbox() -> tuple[np.ndarray, np.ndarray]:
+    box = np.array(gmsh.model.getBoundingBox(-1, -1))
+    return box[:3].copy(), box[3:].copy()
+
+
+def add_group(dim: int, entities: Sequence[int], name: str, tag: int) -> None:
+    """Add physical group ``name`` with the stable ``tag``; refuse an empty one."""
+    if not entities:
+        raise MeshError(f"physical group {name!r} (dim {dim}) would be empty")
+    gmsh.model.addPhysicalGroup(dim, list(entities), tag=tag, name=name)
+
+
+def set_structured_hex(divisions: Sequence[int]) -> None:
+    """Make every curve transfinite by the axis it runs along, and recombine into hexahedra.
+
+    Args:
+        divisions: Elements per unit *entity* along x, y and z: curve along axis ``a`` gets
+            ``divisions[a]`` elements. All volumes must be axis-aligned boxes.
+    """
+    for _, curve in gmsh.model.getEntities(1):
+        box = np.array(gmsh.model.getBoundingBox(1, curve))
+        axis = int(np.argmax(box[3:] - box[:3]))
+        gmsh.model.mesh.setTransfiniteCurve(curve, int(divisions[axis]) + 1)
+    for _, surface in gmsh.model.getEntities(2):
+        gmsh.model.mesh.setTransfiniteSurface(surface)
+        gmsh.model.mesh.setRecombine(2, surface)
+    for _, volume in gmsh.model.getEntities(3):
+        gmsh.model.mesh.setTransfiniteVolume(volume)
+
+
+def generate(order: int = 2, *, complete: bool = True) -> None:
+    """Mesh in 3-D and raise to ``order`` (27-node hexahedra when ``complete``)."""
+    gmsh.option.setNumber("Mesh.SecondOrderIncomplete", 0 if complete else 1)
+    gmsh.model.mesh.generate(3)
+    gmsh.model.mesh.setOrder(order)
+
+
+def write(path: str | Path) -> MeshInfo:
+    """Check the mesh (positive Jacobians), write it as ``.msh`` 4.1 and summarise it.
+
+    Only elements of physical groups are written (``Mesh.SaveAll = 0``), which is what
+    `dolfinx.io.gmsh.read_from_msh` expects: every cell in exactly one volume group.
+    """
+    path = Path(path)
+    if path.suffix != ".msh":
+        raise MeshError(f"mesh file {path} must end in .msh")
+    info = _summary(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+    gmsh.option.setNumber("Mesh.SaveAll", 0)
+    gmsh.write(str(path))
+    logger.info("wrote %s: %d nodes, %d cells", path, info.num_nodes, info.num_cells)
+    return info
+
+
+def _measure(dim: int, entity: int) -> tuple[float, float]:
+    """(Gauss-integrated measure, smallest Jacobian determinant) of one entity's elements."""
+    total, det_min = 0.0, np.inf
+    for etype in gmsh.model.mesh.getElementTypes(dim, entity):
+        local, weights = gmsh.model.mesh.getIntegrationPoints(etype, "Gauss4")
+        _, det, _ = gmsh.model.mesh.getJacobians(etype, local, tag=entity)
+        det = np.asarray(det).reshape(-1, len(weights))
+        total += float(np.sum(det @ weights))
+        det_min = min(det_min, float(det.min()))
+    return total, det_min
+
+
+def _summary(path: Path) -> MeshInfo:
+    groups, measures = {}, {}
+    for dim, tag in gmsh.model.getPhysicalGroups():
+        name = gmsh.model.getPhysicalName(dim, tag)
+        groups[name] = (dim, tag)
+        measures[name] = 0.0
+        for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+            value, det_min = _measure(dim, entity)
+            if dim == 3 and det_min <= 0.0:
+                raise MeshError(f"volume {entity} of group {name!r} has an inverted element")
+            measures[name] += value
+    types_3d = gmsh.model.mesh.getElementTypes(3)
+    if len(types_3d) != 1:
+        raise MeshError(f"expected one 3-D element type, found gmsh types {list(types_3d)}")
+    name_3d, _, order, nodes_per_cell, _, _ = gmsh.model.mesh.getElementProperties(types_3d[0])
+    family = gmsh.model.mesh.getElementType(name_3d.split()[0], 1)
+    cells, nodes = gmsh.model.mesh.getElementsByType(types_3d[0])
+    used = np.unique(nodes)
+    _, coords, _ = gmsh.model.mesh.getNodesByElementType(types_3d[0])
+    coords = np.asarray(coords).reshape(-1, 3)
+    volume = sum(m for n, m in measures.items() if groups[n][0] == 3)
+    return MeshInfo(
+        path=path,
+        num_nodes=int(used.size),
+        num_cells=len(cells),
+        cell_type=_CELL_NAMES[family],
+        order=int(order),
+        nodes_per_cell=int(nodes_per_cell),
+        groups=types.MappingProxyType(groups),
+        measures=types.MappingProxyType(measures),
+        bbox=(tuple(coords.min(axis=0).tolist()), tuple(coords.max(axis=0).tolist())),
+        volume=volume,
+    )
