@@ -41,9 +41,13 @@ def session(name: str) -> Iterator[None]:
 
 
 def entities_on_plane(axis: int, value: float, dim: int = 2) -> list[int]:
-    """Tags of the ``dim``-entities that lie in the plane ``x[axis] = value``."""
+    """Tags of the ``dim``-entities that lie in the plane ``x[axis] = value``.
+
+    The tolerance, 1e-6 of the model size plus 1 µm, covers the enlargement OpenCASCADE adds
+    to bounding boxes (about 1e-7 m); models are in metres with features above 0.1 mm.
+    """
     lo, hi = _model_bbox()
-    eps = 1e-6 * float(np.max(hi - lo))
+    eps = 1e-6 * float(np.max(hi - lo)) + 1e-6
     lo, hi = lo - eps, hi + eps
     lo[axis], hi[axis] = value - eps, value + eps
     return [tag for _, tag in gmsh.model.getEntitiesInBoundingBox(*lo, *hi, dim=dim)]

@@ -17,6 +17,7 @@ from mpi4py import MPI
 
 import dolfinx
 import dolfinx.io.gmsh
+import dolfinx.mesh
 import gmsh
 import ufl
 
@@ -24,11 +25,16 @@ from dynamics.exceptions import MeshError
 from meshes import _gmsh
 
 
-def load(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dolfinx.io.gmsh.MeshData:
+def load(
+    path: str | Path,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+    ghost_mode: dolfinx.mesh.GhostMode = dolfinx.mesh.GhostMode.none,
+) -> dolfinx.io.gmsh.MeshData:
     """Read a ``.msh`` file on rank 0 of ``comm`` and distribute it (collective).
 
     Like `dolfinx.io.gmsh.read_from_msh`, but silent and without touching a gmsh session
-    the caller may have open.
+    the caller may have open. Interior-facet integrals (``dS`` over a cut) on more than one
+    rank need ``ghost_mode=GhostMode.shared_facet``.
 
     Raises:
         MeshError: The file does not exist.
@@ -36,18 +42,20 @@ def load(path: str | Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dolfinx.io.gmsh.M
     path = Path(path)
     if not path.is_file():
         raise MeshError(f"mesh file {path} does not exist")
+    partitioner = dolfinx.mesh.create_cell_partitioner(ghost_mode, 2)
     if comm.rank != 0:
-        return dolfinx.io.gmsh.model_to_mesh(None, comm, 0, gdim=3)
+        return dolfinx.io.gmsh.model_to_mesh(None, comm, 0, gdim=3, partitioner=partitioner)
     with _gmsh.session("dolfinx_io.load"):
         gmsh.merge(str(path))
-        return dolfinx.io.gmsh.model_to_mesh(gmsh.model, comm, 0, gdim=3)
+        return dolfinx.io.gmsh.model_to_mesh(gmsh.model, comm, 0, gdim=3, partitioner=partitioner)
 
 
 def group_measures(data: dolfinx.io.gmsh.MeshData) -> dict[str, float]:
     """Volume (dim 3) or area (dim 2) of every physical group, as DOLFINx sees it (collective).
 
     Exterior facet groups are integrated with ``ds``, interior ones (section cuts) with
-    ``dS``; the same values are returned on every rank.
+    ``dS`` (in parallel the mesh must be loaded with ``GhostMode.shared_facet``); the same
+    values are returned on every rank.
 
     Raises:
         MeshError: A physical group has no DOLFINx tags of its dimension, or a facet group is
@@ -78,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("path", type=Path)
     args = parser.parse_args(argv)
     comm = MPI.COMM_WORLD
-    data = load(args.path, comm)
+    data = load(args.path, comm, ghost_mode=dolfinx.mesh.GhostMode.shared_facet)
     measures = group_measures(data)
     cells = data.mesh.topology.index_map(3).size_global
     if comm.rank == 0:

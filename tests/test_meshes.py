@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("gmsh")
 
 from dynamics.exceptions import MeshError
-from meshes import block
+from meshes import block, sheet_flexure
 from meshes.__main__ import main as cli_main
 
 REL = 1e-9  # meshes of flat faces are exact; Gauss quadrature leaves round-off only
@@ -37,7 +37,19 @@ def _block_hex_sections(path: Path):
     return info, expected
 
 
-CASES = {"block_tet": _block_tet, "block_hex_sections": _block_hex_sections}
+def _flexure_coarse(path: Path):
+    l, h, t = 0.04, 0.04, 0.32e-3  # noqa: E741
+    info = sheet_flexure.build(path, element_size=5e-3, n_thickness=2)
+    expected = {f"seg_{k}": l * h * t / 4 for k in (1, 2, 3, 4)}
+    expected.update({"p": h * t, "q": h * t} | {f"cut_{k}": h * t for k in (1, 2, 3)})
+    return info, expected
+
+
+CASES = {
+    "block_tet": _block_tet,
+    "block_hex_sections": _block_hex_sections,
+    "flexure_coarse": _flexure_coarse,
+}
 
 
 @pytest.fixture(scope="module")
@@ -94,6 +106,21 @@ def test_block_tet_refines_with_element_size(tmp_path):
 def test_block_refuses_bad_parameters(tmp_path, kwargs, match):
     with pytest.raises(MeshError, match=match):
         block.build(tmp_path / "bad.msh", **kwargs)
+
+
+def test_flexure_segment_is_the_papers_quarter(tmp_path):
+    # Sect. 5.1: a quarter of the flexure, 1600 bricks of 1 mm x 1 mm, 4 through the thickness.
+    info = sheet_flexure.build(tmp_path / "quarter.msh", segment=True)
+    assert info.num_cells == 1600 == 10 * 40 * 4
+    assert info.num_nodes == 21 * 81 * 9
+    assert set(info.groups) == {"solid", "p", "q"}
+    assert info.volume == pytest.approx(0.01 * 0.04 * 0.32e-3, rel=REL)
+    assert info.bbox[1][0] == pytest.approx(0.01, abs=1e-12)
+
+
+def test_flexure_refuses_one_element_through_thickness(tmp_path):
+    with pytest.raises(MeshError, match="n_thickness"):
+        sheet_flexure.build(tmp_path / "bad.msh", n_thickness=1)
 
 
 def test_cli_writes_the_mesh(tmp_path, capsys):
