@@ -96,6 +96,13 @@ def rotation_matrix_rate(lam, lam_dot) -> np.ndarray:
     return np.column_stack([rotate_jacobian(lam, eye[j]) @ lam_dot for j in range(3)])
 
 
+def compose(a, b) -> np.ndarray:
+    """Euler parameters of the rotation R(a) R(b) (the quaternion product a ⊗ b)."""
+    a, b = _as_lambda(a), _as_lambda(b)
+    return np.concatenate([[a[0] * b[0] - a[1:] @ b[1:]],
+                           a[0] * b[1:] + b[0] * a[1:] + np.cross(a[1:], b[1:])])
+
+
 def from_axis_angle(axis, angle: float) -> np.ndarray:
     """Unit Euler parameters of a rotation ``angle`` [rad] about ``axis`` (any length > 0)."""
     axis = np.asarray(axis, dtype=float)

@@ -97,3 +97,10 @@ def test_frame_from_axis():
     assert default[:, 1] @ [0, 0, 1] > 0.99  # smallest |component| is z
     with pytest.raises(ValueError, match="parallel"):
         rot.frame_from_axis([1.0, 0, 0], y_hint=[2.0, 0, 0])
+
+
+def test_compose_is_matrix_product():
+    a, b = UNIT_LAMBDAS[0], UNIT_LAMBDAS[1]
+    assert np.allclose(rot.rotation_matrix(rot.compose(a, b)),
+                       rot.rotation_matrix(a) @ rot.rotation_matrix(b), atol=1e-14)
+    assert np.allclose(rot.compose(a, rot.conjugate(a)), [1, 0, 0, 0], atol=1e-15)

@@ -1,0 +1,91 @@
+"""The six deformation coordinates of a two-node element (Eq. 14b).
+
+Optionally with the second-order terms of notes §2a.
+
+With l = |r^q − r^p|, e_l = (r^q − r^p)/l and the triads of Eq. (12),
+
+    ε1 = l − l0,              ε2 = l0 (e_z^p·e_y^q − e_y^p·e_z^q)/2,
+    ε3 = −l0 e_l·e_z^p,       ε4 =  l0 e_l·e_z^q,
+    ε5 =  l0 e_l·e_y^p,       ε6 = −l0 e_l·e_y^q.                       (14b)
+
+Second-order (Jonker–Meijaard type) terms, for cubic lateral deflections in the chord
+frame:
+
+    ε1* = ε1 + (2ε3² + ε3ε4 + 2ε4² + 2ε5² + ε5ε6 + 2ε6²)/(30 l0)     (arc-length elongation)
+    ε2* = ε2 + (ε4ε5 − ε3ε6)/l0                                      (l0 × material twist)
+
+The primitives are q = (d·d, e_z^p·e_y^q, e_y^p·e_z^q, d·e_z^p, d·e_z^q, d·e_y^p,
+d·e_y^q), d = r^q − r^p; see :mod:`dynamics.elements.kinematics`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dynamics.elements.kinematics import BodyVector, Chord, DotProducts, ScalarMap
+
+#: Sign c_i of ε_i = c_i l0 (d·e)/l for i = 3..6, with e = e_z^p, e_z^q, e_y^p, e_y^q.
+_BENDING_SIGN = np.array([-1.0, 1.0, 1.0, -1.0])
+_C_BEND = np.array([[2.0, 0.5], [0.5, 2.0]])
+
+
+def beam_primitives(R0: np.ndarray, n_x: int = 14) -> DotProducts:
+    """The 7 primitives of Eq. (14b) for element nodes p = 0, q = 1 and frame R0."""
+    R0 = np.asarray(R0, float)
+    ey, ez = tuple(R0[:, 1]), tuple(R0[:, 2])
+    vectors = (Chord(0, 1), BodyVector(0, ey), BodyVector(0, ez),
+               BodyVector(1, ey), BodyVector(1, ez))
+    pairs = ((0, 0), (2, 3), (1, 4), (0, 2), (0, 4), (0, 1), (0, 3))
+    return DotProducts(vectors, pairs, n_x)
+
+
+def first_order_map(q: np.ndarray, l0: float) -> ScalarMap:
+    """ε(q) of Eq. (14b) with ∂ε/∂q and ∂²ε/∂q²."""
+    ell = np.sqrt(q[0])
+    val = np.empty(6)
+    grad = np.zeros((6, 7))
+    hess = np.zeros((6, 7, 7))
+    val[0] = ell - l0
+    grad[0, 0] = 0.5 / ell
+    hess[0, 0, 0] = -0.25 / ell**3
+    val[1] = 0.5 * l0 * (q[1] - q[2])
+    grad[1, 1], grad[1, 2] = 0.5 * l0, -0.5 * l0
+    c = _BENDING_SIGN * l0
+    k = np.arange(3, 7)
+    i = np.arange(2, 6)
+    val[2:] = c * q[3:] / ell
+    grad[i, k] = c / ell
+    grad[i, 0] = -0.5 * c * q[3:] / ell**3
+    hess[i, k, 0] = hess[i, 0, k] = -0.5 * c / ell**3
+    hess[i, 0, 0] = 0.75 * c * q[3:] / ell**5
+    return ScalarMap(val, grad, hess)
+
+
+def second_order_terms(eps: np.ndarray, l0: float) -> ScalarMap:
+    """ε* = ψ(ε) (notes §2a) with ∂ψ/∂ε (6, 6) and the constant ∂²ψ/∂ε² (6, 6, 6)."""
+    val = eps.copy()
+    grad = np.eye(6)
+    hess = np.zeros((6, 6, 6))
+    f = 1.0 / (30.0 * l0)
+    for b in (slice(2, 4), slice(4, 6)):
+        e = eps[b]
+        val[0] += f * e @ _C_BEND @ e
+        grad[0, b] = 2.0 * f * _C_BEND @ e
+        hess[0, b, b] = 2.0 * f * _C_BEND
+    val[1] += (eps[3] * eps[4] - eps[2] * eps[5]) / l0
+    grad[1, 2:6] = np.array([-eps[5], eps[4], eps[3], -eps[2]]) / l0
+    hess[1, 3, 4] = hess[1, 4, 3] = 1.0 / l0
+    hess[1, 2, 5] = hess[1, 5, 2] = -1.0 / l0
+    return ScalarMap(val, grad, hess)
+
+
+def strain_map(q: np.ndarray, l0: float, second_order: bool) -> ScalarMap:
+    """ε(q) or ε*(q) with derivatives (chain rule through :func:`second_order_terms`)."""
+    m = first_order_map(q, l0)
+    if not second_order:
+        return m
+    s = second_order_terms(m.value, l0)
+    grad = s.grad @ m.grad
+    hess = np.einsum("ij,jab->iab", s.grad, m.hess) \
+        + np.einsum("ijk,ja,kb->iab", s.hess, m.grad, m.grad)
+    return ScalarMap(s.value, grad, hess)

@@ -1,0 +1,76 @@
+"""Common kinematics of the two-node elements (beam, rigid beam, superelement).
+
+Placement: the reference length l0 = |r^q − r^p| and the initial orientation R0 of
+Eq. (12), whose first column ēX points from p to q (notes §2a: ēY is the user's
+y axis made orthogonal to ēX, by default the global axis along the smallest
+|component| of ēX).  The strains are those of :mod:`dynamics.elements.beam_strains`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dynamics.elements.base import Element
+from dynamics.elements.beam_strains import beam_primitives, strain_map
+from dynamics.elements.kinematics import chain
+from dynamics.exceptions import ModelError
+from dynamics.rotations import frame_from_axis
+
+
+def chord_frame(r_p, r_q, y_axis=None, name: str = "element") -> tuple[float, np.ndarray]:
+    """l0 and R0 of a two-node element from its node positions (notes §2a).
+
+    Raises:
+        ModelError: coincident nodes, or a y axis parallel to the chord.
+    """
+    chord = np.asarray(r_q, float) - np.asarray(r_p, float)
+    l0 = float(np.linalg.norm(chord))
+    if not l0 > 0.0:
+        raise ModelError(f"{name}: nodes p and q coincide (zero length)")
+    try:
+        R0 = frame_from_axis(chord, y_axis)
+    except ValueError as exc:
+        raise ModelError(f"{name}: {exc}") from None
+    return l0, R0
+
+
+class TwoNodeElement(Element):
+    """Element with nodes (p, q) and the six strains of Eq. (14b).
+
+    Coordinates x_e = (r^p, λ^p, r^q, λ^q, η̄); with ``second_order`` ε1, ε2 carry the
+    second-order terms of notes §2a.
+
+    Attributes:
+        l0: reference length [m].
+        R0: (3, 3) initial orientation, columns ēX, ēY, ēZ.
+        second_order: whether ε1, ε2 carry the second-order terms of notes §2a.
+    """
+
+    n_strain = 6
+    uses_position = (True, True)
+
+    def __init__(self, nodes, l0: float, R0: np.ndarray, second_order: bool, n_eta: int = 0):
+        if len(nodes) != 2:
+            raise ModelError(f"a two-node element needs 2 nodes, got {nodes}")
+        self.nodes = tuple(int(n) for n in nodes)
+        self.l0 = float(l0)
+        self.R0 = np.array(R0, float)
+        self.second_order = bool(second_order)
+        self.n_eta = int(n_eta)
+        self._prims = beam_primitives(self.R0, self.n_x)
+
+    def _phi(self, q):
+        return strain_map(q, self.l0, self.second_order)
+
+    def deformations(self, x: np.ndarray) -> np.ndarray:
+        """The six deformation coordinates ε (or ε*)."""
+        return self._phi(self._prims.evaluate(x)[0]).value
+
+    def strains(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.deformations(x)
+
+    def strain_jacobian(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
+        return chain(self._prims, self._phi, x)[1]
+
+    def strain_hessian(self, x: np.ndarray, s: np.ndarray) -> np.ndarray:  # noqa: D102
+        return chain(self._prims, self._phi, x)[2](s)
