@@ -1,0 +1,69 @@
+"""Hyperelastic strain-energy densities for the total-Lagrangian solid.
+
+Saint Venant–Kirchhoff (SVK) is the default: ψ = λ/2 (tr E)² + μ E:E with the Green–Lagrange
+strain E = ½(FᵀF − I).  It is the linear isotropic law written in the objective pair (E, S),
+so it reproduces linear elasticity exactly in the small-strain limit (the tangent at u = 0
+is the linear stiffness) and is exact under arbitrary rigid rotations.  The flexures of the
+paper have strains of order t κ / 2 ≈ 3e-3 at 40° (Sect. 5.1), where SVK and any other
+hyperelastic law differ by O(strain²); its known defect (softening in strong compression)
+only appears at strains of tens of percent.  A compressible neo-Hookean law is offered for
+comparison.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import ufl
+
+
+def lame(young: float, poisson: float) -> tuple[float, float]:
+    """Lamé parameters (λ, μ) from Young's modulus and Poisson's ratio."""
+    if young <= 0.0 or not -1.0 < poisson < 0.5:
+        raise ValueError(f"need E > 0 and -1 < ν < 0.5, got E={young}, ν={poisson}")
+    lmbda = young * poisson / ((1.0 + poisson) * (1.0 - 2.0 * poisson))
+    return lmbda, young / (2.0 * (1.0 + poisson))
+
+
+@dataclasses.dataclass(frozen=True)
+class SaintVenantKirchhoff:
+    """ψ(E) = λ/2 (tr E)² + μ E:E.
+
+    Attributes:
+        young: Young's modulus E [Pa].
+        poisson: Poisson's ratio ν [-].
+    """
+
+    young: float
+    poisson: float
+
+    def __post_init__(self):
+        lame(self.young, self.poisson)
+
+    def strain_energy(self, f: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        """ψ as a UFL expression of the deformation gradient F."""
+        lmbda, mu = lame(self.young, self.poisson)
+        e = 0.5 * (f.T * f - ufl.Identity(3))
+        return 0.5 * lmbda * ufl.tr(e) ** 2 + mu * ufl.inner(e, e)
+
+
+@dataclasses.dataclass(frozen=True)
+class NeoHookean:
+    """Compressible neo-Hookean ψ = μ/2 (tr C − 3) − μ ln J + λ/2 (ln J)².
+
+    Attributes:
+        young: Young's modulus E [Pa] (small-strain value).
+        poisson: Poisson's ratio ν [-] (small-strain value).
+    """
+
+    young: float
+    poisson: float
+
+    def __post_init__(self):
+        lame(self.young, self.poisson)
+
+    def strain_energy(self, f: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
+        """ψ as a UFL expression of the deformation gradient F."""
+        lmbda, mu = lame(self.young, self.poisson)
+        ln_j = ufl.ln(ufl.det(f))
+        return 0.5 * mu * (ufl.tr(f.T * f) - 3.0) - mu * ln_j + 0.5 * lmbda * ln_j**2

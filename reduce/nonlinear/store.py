@@ -1,0 +1,150 @@
+"""Per-step results on disk: a CSV table plus the last converged state, for resuming.
+
+``steps.csv`` has one row per converged load step (written by rank 0 and flushed at once);
+``state.h5`` holds the unknowns w and the tracked mode shapes of the last row, gathered to
+rank 0, and is replaced atomically.  A sweep is resumed only with the same number of
+ranks and the same model size (the parallel order of w depends on both).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import os
+from pathlib import Path
+
+from petsc4py import PETSc
+
+import h5py
+import numpy as np
+
+from reduce.nonlinear.model import Load
+
+STATE_VERSION = "1"
+
+
+@dataclasses.dataclass(frozen=True)
+class StepRecord:
+    """One converged load step.
+
+    Attributes:
+        step: 0-based index in the sweep's load list.
+        load: The load level.
+        iterations: Newton iterations (summed over sub-steps).
+        q: Rigid unknowns (u_b [m], θ [rad]).
+        frequencies: Eigenfrequencies [Hz], ascending.
+        labels: Tracked label of each of those modes (0-based).
+        mac: MAC of each mode with its match at the previous step (1 at the first).
+    """
+
+    step: int
+    load: Load
+    iterations: int
+    q: np.ndarray
+    frequencies: np.ndarray
+    labels: np.ndarray
+    mac: np.ndarray
+
+    @property
+    def tracked(self) -> np.ndarray:
+        """Frequencies ordered by label: entry k follows mode k through the sweep."""
+        out = np.empty_like(self.frequencies)
+        out[self.labels] = self.frequencies
+        return out
+
+
+def _header(n: int) -> list[str]:
+    cols = ["step", *(f"Q{i}" for i in range(6)), "gx", "gy", "gz", "iterations"]
+    cols += ["u_bx", "u_by", "u_bz", "theta_x", "theta_y", "theta_z"]
+    for name in ("f", "label", "mac", "tracked_f"):
+        cols += [f"{name}_{k + 1}" for k in range(n)]
+    return cols
+
+
+def append_row(path: Path, rec: StepRecord) -> None:
+    """Append ``rec`` to the CSV ``path`` (header first if new); call on one rank only."""
+    new = not path.exists()
+    n = rec.frequencies.size
+    with path.open("a", newline="") as fh:
+        writer = csv.writer(fh)
+        if new:
+            writer.writerow(_header(n))
+        row = [rec.step, *rec.load.rigid, *rec.load.gravity, rec.iterations, *rec.q]
+        row += [*rec.frequencies, *rec.labels, *rec.mac, *rec.tracked]
+        writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in row])
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def read_rows(path: Path) -> list[StepRecord]:
+    """All records of a CSV written by :func:`append_row`."""
+    with path.open(newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        n = (len(header) - 17) // 4
+        out = []
+        for row in reader:
+            v = [float(x) for x in row]
+            out.append(StepRecord(
+                int(v[0]), Load(tuple(v[1:7]), tuple(v[7:10])), int(v[10]),
+                np.array(v[11:17]), np.array(v[17:17 + n]),
+                np.array(v[17 + n:17 + 2 * n], dtype=int), np.array(v[17 + 2 * n:17 + 3 * n])))
+        return out
+
+
+def _gather(vec: PETSc.Vec) -> np.ndarray | None:
+    scatter, full = PETSc.Scatter.toZero(vec)
+    scatter.scatter(vec, full, addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+    out = full.array_r.copy() if vec.getComm().rank == 0 else None
+    scatter.destroy()
+    full.destroy()
+    return out
+
+
+def _distribute(values: np.ndarray, vec: PETSc.Vec) -> None:
+    lo, hi = vec.getOwnershipRange()
+    vec.array[:] = values[lo:hi]
+
+
+def save_state(path: Path, step: int, w: PETSc.Vec, modes: list[PETSc.Vec],
+               labels: np.ndarray) -> None:
+    """Write the state after ``step`` (collective; rank 0 writes)."""
+    comm = w.getComm().tompi4py()
+    w0 = _gather(w)
+    m0 = [_gather(v) for v in modes]
+    if comm.rank == 0:
+        tmp = path.with_suffix(".tmp")
+        with h5py.File(tmp, "w") as fh:
+            fh.attrs.update({"version": STATE_VERSION, "step": step, "ranks": comm.size})
+            fh["w"] = w0
+            fh["modes"] = np.array(m0)
+            fh["labels"] = labels
+        os.replace(tmp, path)
+    comm.Barrier()
+
+
+def load_state(path: Path, w: PETSc.Vec, modes_template: PETSc.Vec
+               ) -> tuple[int, list[PETSc.Vec], np.ndarray]:
+    """Read ``state.h5`` into ``w``; returns (step, mode vectors, labels) (collective).
+
+    Raises:
+        ValueError: the file was written with another number of ranks or model size.
+    """
+    comm = w.getComm().tompi4py()
+    info = None
+    if comm.rank == 0:
+        with h5py.File(path, "r") as fh:
+            info = (int(fh.attrs["step"]), int(fh.attrs["ranks"]), fh["w"][...],
+                    fh["modes"][...], fh["labels"][...])
+    info = comm.bcast(info, root=0)
+    step, ranks, w0, m0, labels = info
+    if ranks != comm.size or w0.size != w.getSize():
+        raise ValueError(f"{path}: written with {ranks} ranks and {w0.size} unknowns, "
+                         f"cannot resume with {comm.size} ranks and {w.getSize()}")
+    _distribute(w0, w)
+    modes = []
+    for row in m0:
+        vec = modes_template.duplicate()
+        _distribute(row, vec)
+        modes.append(vec)
+    return step, modes, labels

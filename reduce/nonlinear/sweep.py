@@ -1,0 +1,131 @@
+"""Load sweeps: equilibrium, pre-stressed modes and MAC tracking at every load step.
+
+At each load level: Newton from the previous equilibrium (bisecting the load increment
+when Newton fails), then the eigenproblem (K_w − ω² M_w) φ = 0 with the tangent and mass
+at that equilibrium, then MAC tracking against the previous step's modes.  With a
+``directory`` every step is appended to ``steps.csv`` and the state saved, and a repeated
+call with the same loads resumes after the last stored step.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from petsc4py import PETSc
+
+import numpy as np
+
+from dynamics.exceptions import ConvergenceError
+from reduce.nonlinear import store
+from reduce.nonlinear.model import Load, NonlinearModel
+from reduce.nonlinear.solvers import direct_solver, eigenmodes, newton
+from reduce.nonlinear.tracking import mac_matrix, track
+
+logger = logging.getLogger(__name__)
+
+Progress = Callable[[store.StepRecord], None]
+
+
+def interpolate(a: Load, b: Load, s: float) -> Load:
+    """The load (1 − s) a + s b."""
+    rig = tuple((1 - s) * x + s * y for x, y in zip(a.rigid, b.rigid, strict=True))
+    grav = tuple((1 - s) * x + s * y for x, y in zip(a.gravity, b.gravity, strict=True))
+    return Load(rig, grav)
+
+
+def solve_increment(model: NonlinearModel, w: PETSc.Vec, start: Load, target: Load,
+                    ksp: PETSc.KSP, max_bisections: int = 5) -> int:
+    """Move the equilibrium ``w`` from ``start`` to ``target``; returns Newton iterations.
+
+    Raises:
+        ConvergenceError: Newton still fails after ``max_bisections`` halvings.
+    """
+    backup = w.copy()
+    result = newton(model, w, target, ksp=ksp)
+    if result.success:
+        backup.destroy()
+        return result.iterations
+    if max_bisections == 0:
+        raise ConvergenceError(f"Newton failed at load {target}: {result.message}")
+    logger.info("Newton failed at %s (%s); bisecting", target, result.message)
+    backup.copy(w)
+    backup.destroy()
+    middle = interpolate(start, target, 0.5)
+    its = solve_increment(model, w, start, middle, ksp, max_bisections - 1)
+    return its + solve_increment(model, w, middle, target, ksp, max_bisections - 1)
+
+
+def _log_progress(rec: store.StepRecord) -> None:
+    logger.info("step %d: Q = %s, %d Newton its, θ = %s rad, f = %s Hz", rec.step,
+                np.array(rec.load.rigid), rec.iterations, np.round(rec.q[3:], 6),
+                np.round(rec.frequencies, 3))
+
+
+def _resume(model, w, directory, loads, n_modes):
+    """Done records, previous modes and labels from ``directory`` (or a fresh start)."""
+    csv_path, state_path = directory / "steps.csv", directory / "state.h5"
+    if not (csv_path.exists() and state_path.exists()):
+        return [], None, np.arange(n_modes)
+    records = store.read_rows(csv_path)
+    step, modes, labels = store.load_state(state_path, w, w)
+    records = [r for r in records if r.step <= step]
+    for rec in records:
+        if rec.load != loads[rec.step] or rec.frequencies.size != n_modes:
+            raise ValueError(f"{csv_path}: step {rec.step} was computed for another load "
+                             f"or mode count ({rec.load}); use a fresh directory")
+    return records, modes, labels
+
+
+def sweep(model: NonlinearModel, loads: Sequence[Load], *, n_modes: int = 4,
+          directory: str | Path | None = None, progress: Progress | None = None,
+          mode_writer: Callable | None = None) -> list[store.StepRecord]:
+    """Equilibria and tracked eigenfrequencies for each load of ``loads``, in order.
+
+    Args:
+        model: The solid model; its state is left at the last equilibrium.
+        loads: Load levels (start from the unloaded state, e.g. M = 0, 0.02, ... Nm).
+        n_modes: Eigenpairs per step.
+        directory: Where to store ``steps.csv`` / ``state.h5`` and to resume from.
+        progress: Called with every new record (default: log on rank 0 at INFO).
+        mode_writer: Called as ``mode_writer(model, record, modes)`` at every new step,
+            e.g. :func:`reduce.nonlinear.output.write_modes`.
+
+    Returns:
+        One record per load step (the stored ones first when resuming).
+    """
+    w = model.create_w()
+    path = Path(directory) if directory is not None else None
+    records, prev_modes, labels = [], None, np.arange(n_modes)
+    if path is not None:
+        path.mkdir(parents=True, exist_ok=True)
+        records, prev_modes, labels = _resume(model, w, path, loads, n_modes)
+    progress = progress or (_log_progress if model.comm.rank == 0 else (lambda rec: None))
+    ksp = direct_solver(model.comm)
+    previous = records[-1].load if records else Load()
+    try:
+        for step in range(len(records), len(loads)):
+            its = solve_increment(model, w, previous, loads[step], ksp)
+            kw = model.tangent(w, loads[step])
+            mw = model.mass(w, loads[step])
+            modes = eigenmodes(kw, mw, n_modes)
+            mac = np.ones(n_modes)
+            if prev_modes is not None:
+                labels, mac = track(mac_matrix(prev_modes, modes.vectors, mw), labels)
+            rec = store.StepRecord(step, loads[step], its, model.rigid_unknowns(w),
+                                   modes.frequencies, labels.copy(), mac)
+            records.append(rec)
+            if path is not None:
+                store.save_state(path / "state.h5", step, w, modes.vectors, labels)
+                if model.comm.rank == 0:
+                    store.append_row(path / "steps.csv", rec)
+            if mode_writer is not None:
+                mode_writer(model, rec, modes)
+            progress(rec)
+            for v in prev_modes or []:
+                v.destroy()
+            prev_modes, previous = modes.vectors, loads[step]
+    finally:
+        ksp.destroy()
+    return records
