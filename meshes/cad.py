@@ -1,0 +1,421 @@
+"""From a CAD file (STEP, IGES, BREP) to a tagged quadratic-tetrahedron mesh for `reduce`.
+
+`mesh_cad` imports and heals the file with gmsh/OpenCASCADE, converts its unit to metres once,
+picks the interface surfaces p and q (Sect. 2.1.1) with the selectors of `meshes.cad_select`,
+meshes with second-order tetrahedra at a given element size or a target number of DOFs
+(3 × nodes), optionally refines near the interfaces, and writes a .msh 4.1 file with facet
+physical groups "p" (tag 1) and "q" (tag 2) and one volume group per solid or material. The
+report (`CadMeshResult`) holds the interface geometry (area, centroid, outward normal n̄,
+planarity), volumes and mesh quality; `to_dict()` gives JSON.
+
+The functions are collective over `comm` (default: MPI.COMM_WORLD when mpi4py is present):
+rank 0 runs gmsh and writes, the other ranks wait and receive the same report or the same
+`CadError`. To call from one rank only, pass `comm=MPI.COMM_SELF`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import os
+import shutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import gmsh
+import numpy as np
+
+from meshes import cad_gmsh
+from meshes.cad_errors import CadError
+from meshes.cad_gmsh import UNITS, InterfaceRefinement
+from meshes.cad_select import (
+    FaceAtPoint,
+    FacesColoured,
+    FacesInPlane,
+    FacesNamed,
+    Interface,
+    InterfaceReport,
+    select_interfaces,
+)
+
+__all__ = [
+    "UNITS",
+    "CadError",
+    "CadMeshResult",
+    "FaceAtPoint",
+    "FacesColoured",
+    "FacesInPlane",
+    "FacesNamed",
+    "Interface",
+    "InterfaceRefinement",
+    "InterfaceReport",
+    "QualityReport",
+    "SolidReport",
+    "cad_mesh_key",
+    "mesh_cad",
+    "mesh_cad_cached",
+]
+
+logger = logging.getLogger(__name__)
+
+#: Physical-group tags of the interface facet groups in the .msh file.
+INTERFACE_TAGS = {"p": 1, "q": 2}
+#: Bumped whenever a change here changes the mesh written for the same options (cache key).
+MESHER_VERSION = "1"
+_DOF_TOL = 0.1  # stop iterating the size when the DOF count is this close to the target
+_DOFS_PER_VOLUME = 36.0  # 3 · P2 nodes per h³ of a regular tet mesh, to start the iteration
+
+
+@dataclass(frozen=True)
+class SolidReport:
+    """One solid of the CAD file: its volume group in the mesh and its volumes (m³)."""
+
+    index: int
+    cad_name: str
+    group: str
+    cad_volume: float
+    mesh_volume: float
+    n_elements: int
+
+
+@dataclass(frozen=True)
+class QualityReport:
+    """Quality of the volume elements (gmsh measures: SICN, gamma, scaled Jacobian SJ).
+
+    `n_poor` counts elements with SICN below `poor_sicn`; a negative `min_sj` means an inverted
+    (curved) element.
+    """
+
+    n_elements: int
+    min_sicn: float
+    mean_sicn: float
+    min_gamma: float
+    mean_gamma: float
+    min_sj: float
+    poor_sicn: float
+    n_poor: int
+
+
+@dataclass(frozen=True)
+class CadMeshResult:
+    """What `mesh_cad` did: the mesh file, sizes, interfaces, solids and quality (SI units)."""
+
+    source: str
+    msh: str
+    unit: str
+    order: int
+    size: float
+    n_nodes: int
+    n_dofs: int
+    iterations: tuple[tuple[float, int], ...]
+    interfaces: dict[str, InterfaceReport]
+    solids: tuple[SolidReport, ...]
+    quality: QualityReport
+    cad_volume: float
+    mesh_volume: float
+    gmsh_version: str
+    cached: bool = False
+
+    def to_dict(self) -> dict:
+        """A JSON-serialisable dict (tuples become lists)."""
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> CadMeshResult:
+        """The inverse of `to_dict`."""
+        d = dict(data)
+        d["iterations"] = tuple((float(h), int(n)) for h, n in d["iterations"])
+        d["interfaces"] = {k: _interface_from_dict(v) for k, v in d["interfaces"].items()}
+        d["solids"] = tuple(SolidReport(**s) for s in d["solids"])
+        d["quality"] = QualityReport(**d["quality"])
+        return cls(**d)
+
+
+def _interface_from_dict(d: Mapping) -> InterfaceReport:
+    d = dict(d)
+    for key in ("faces", "centroid", "normal"):
+        d[key] = tuple(d[key])
+    return InterfaceReport(**d)
+
+
+@dataclass(frozen=True)
+class _Options:
+    """The validated meshing options of one `mesh_cad` call."""
+
+    interfaces: Mapping
+    unit: str | None
+    size: float | None
+    target_dofs: int | None
+    order: int
+    refinement: InterfaceRefinement | None
+    materials: Mapping | None
+    heal: bool
+    poor_sicn: float
+    max_iterations: int
+
+    def __post_init__(self):
+        if (self.size is None) == (self.target_dofs is None):
+            raise CadError("give exactly one of size= (element size in m) or target_dofs=")
+        if self.size is not None and not self.size > 0.0:
+            raise CadError(f"size must be a positive length in metres, got {self.size!r}")
+        if self.target_dofs is not None and not self.target_dofs > 0:
+            raise CadError(f"target_dofs must be positive, got {self.target_dofs!r}")
+        if self.order not in (1, 2):
+            raise CadError(f"order must be 1 or 2, got {self.order!r}")
+
+
+def _options(**kwargs) -> _Options:
+    refinement = kwargs.pop("refine_near_interfaces")
+    if refinement is not None and not isinstance(refinement, InterfaceRefinement):
+        refinement = InterfaceRefinement(ratio=float(refinement))
+    return _Options(refinement=refinement, **kwargs)
+
+
+def mesh_cad(path: str | os.PathLike, *, interfaces: Mapping, out: str | os.PathLike,
+             unit: str | None = None, size: float | None = None, target_dofs: int | None = None,
+             order: int = 2, refine_near_interfaces: InterfaceRefinement | float | None = None,
+             materials: Mapping | None = None, heal: bool = True, poor_sicn: float = 0.1,
+             max_iterations: int = 5, comm=None) -> CadMeshResult:
+    """Mesh a STEP/IGES/BREP file with tagged interfaces p and q; collective over `comm`.
+
+    Args:
+        path: the CAD file (.step/.stp, .iges/.igs, .brep/.brp).
+        interfaces: {"p": selector or Interface, "q": ...}; coordinates in metres.
+        out: the .msh file to write (format 4.1).
+        unit: the CAD length unit ("mm", "m", ...; see `UNITS`). Required for BREP; for STEP it
+            must agree with the header; for IGES the header's unit is used.
+        size: element size in metres, or
+        target_dofs: the wanted number of DOFs, 3 × nodes; the size is iterated to within 10 %
+            (at most `max_iterations` meshes).
+        order: element order, 2 (quadratic tetrahedra, default) or 1.
+        refine_near_interfaces: an `InterfaceRefinement`, or its size ratio as a number.
+        materials: {solid index or CAD name: material}; one volume group per material.
+            Default: one group "solid<i>" per solid.
+        heal: apply gmsh's OpenCASCADE healing on import (degenerated edges, small edges and
+            faces, making solids; sewing when the file holds faces but no solid).
+        poor_sicn: elements with SICN below this are counted as poor.
+        max_iterations: meshes tried to reach `target_dofs`.
+        comm: MPI communicator (see module docstring).
+
+    Returns:
+        The report; `result.msh` is the written file.
+
+    Raises:
+        CadError: unreadable file, unit mismatch, bad interface selection (see
+            `meshes.cad_select.select_interfaces`), bad materials or options.
+    """
+    opts = _options(interfaces=interfaces, unit=unit, size=size, target_dofs=target_dofs,
+                    order=order, refine_near_interfaces=refine_near_interfaces,
+                    materials=materials, heal=heal, poor_sicn=poor_sicn,
+                    max_iterations=max_iterations)
+    return _on_rank0(comm, lambda: _mesh(Path(path), Path(out), opts))
+
+
+def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
+    if not path.is_file():
+        raise CadError(f"{path}: no such CAD file")
+    gmsh_options, unit = cad_gmsh.import_options(path, opts.unit, opts.heal)
+    with cad_gmsh.gmsh_session(gmsh_options):
+        solids = cad_gmsh.import_cad(path, opts.heal)
+        chosen = select_interfaces(opts.interfaces)
+        groups = cad_gmsh.volume_groups(solids, opts.materials)
+        size, iterations = _mesh_at_size(opts, [t for r in chosen.values() for t in r.faces])
+        _add_groups(chosen, groups, solids)
+        _write(out)
+        return CadMeshResult(
+            source=str(path), msh=str(out), unit=unit, order=opts.order, size=size,
+            n_nodes=iterations[-1][1] // 3, n_dofs=iterations[-1][1],
+            iterations=tuple(iterations), interfaces=_mesh_interfaces(chosen),
+            solids=_solid_reports(solids, groups),
+            quality=_quality(opts.poor_sicn),
+            cad_volume=sum(gmsh.model.occ.getMass(3, t) for t, _ in solids),
+            mesh_volume=sum(cad_gmsh.measure(3, t)[0] for t, _ in solids),
+            gmsh_version=gmsh.__version__)
+
+
+def _mesh_at_size(opts: _Options, faces: list[int]) -> tuple[float, list[tuple[float, int]]]:
+    """Mesh at `opts.size`, or iterate h_{k+1} = h_k (n_k / n_target)^(1/3) towards target_dofs."""
+    threshold = None
+    if opts.refinement is not None:
+        threshold = cad_gmsh.add_refinement(faces, opts.refinement)[1]
+
+    def dofs(h: float) -> int:
+        n = 3 * cad_gmsh.generate(h, opts.order, opts.refinement, threshold)
+        logger.info("element size %.4g m: %d DOFs", h, n)
+        return n
+
+    if opts.size is not None:
+        return opts.size, [(opts.size, dofs(opts.size))]
+    volume = sum(gmsh.model.occ.getMass(3, t) for _, t in gmsh.model.getEntities(3))
+    h = (_DOFS_PER_VOLUME * volume / opts.target_dofs) ** (1.0 / 3.0)
+    history = []
+    for _ in range(opts.max_iterations):
+        n = dofs(h)
+        history.append((h, n))
+        if abs(n / opts.target_dofs - 1.0) <= _DOF_TOL:
+            break
+        h *= (n / opts.target_dofs) ** (1.0 / 3.0)
+    best = min(history, key=lambda hn: abs(np.log(hn[1] / opts.target_dofs)))
+    if best != history[-1]:
+        history.append((best[0], dofs(best[0])))
+    return history[-1][0], history
+
+
+def _add_groups(chosen: Mapping[str, InterfaceReport], groups: Mapping[str, list],
+                solids: list[tuple[int, str]]) -> None:
+    for name, report in chosen.items():
+        gmsh.model.addPhysicalGroup(2, list(report.faces), tag=INTERFACE_TAGS[name], name=name)
+    for k, (group, members) in enumerate(groups.items(), start=1):
+        gmsh.model.addPhysicalGroup(3, [solids[i][0] for i in members], tag=k, name=group)
+
+
+def _write(out: Path) -> None:
+    """Write the physical groups as .msh 4.1 (ASCII), atomically."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+    gmsh.option.setNumber("Mesh.Binary", 0)
+    gmsh.option.setNumber("Mesh.SaveAll", 0)
+    partial = out.with_name(out.name + ".partial.msh")
+    gmsh.write(str(partial))
+    os.replace(partial, out)
+
+
+def _mesh_interfaces(chosen: Mapping[str, InterfaceReport]) -> dict[str, InterfaceReport]:
+    reports = {}
+    for name, r in chosen.items():
+        measured = [cad_gmsh.measure(2, t) for t in r.faces]
+        reports[name] = dataclasses.replace(r, mesh_area=sum(a for a, _ in measured),
+                                            n_facets=sum(n for _, n in measured))
+    return reports
+
+
+def _solid_reports(solids: list[tuple[int, str]], groups: Mapping[str, list]):
+    group_of = {i: g for g, members in groups.items() for i in members}
+    reports = []
+    for i, (tag, name) in enumerate(solids):
+        volume, count = cad_gmsh.measure(3, tag)
+        reports.append(SolidReport(index=i, cad_name=name, group=group_of[i],
+                                   cad_volume=gmsh.model.occ.getMass(3, tag),
+                                   mesh_volume=volume, n_elements=count))
+    return tuple(reports)
+
+
+def _quality(poor_sicn: float) -> QualityReport:
+    sicn = cad_gmsh.element_qualities("minSICN")
+    gamma = cad_gmsh.element_qualities("gamma")
+    sj = cad_gmsh.element_qualities("minSJ")
+    return QualityReport(n_elements=len(sicn), min_sicn=float(sicn.min()),
+                         mean_sicn=float(sicn.mean()), min_gamma=float(gamma.min()),
+                         mean_gamma=float(gamma.mean()), min_sj=float(sj.min()),
+                         poor_sicn=poor_sicn, n_poor=int((sicn < poor_sicn).sum()))
+
+
+# ---------------------------------------------------------------- content hash and cache
+
+
+def _canonical(value):
+    """A JSON-able, order-independent image of an options value (dataclasses by type name)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {f.name: _canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return {"__type__": type(value).__name__, **fields}
+    if isinstance(value, Mapping):
+        items = sorted(value.items(), key=lambda kv: repr(kv[0]))
+        return {repr(k): _canonical(v) for k, v in items}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_canonical(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    raise CadError(f"option value {value!r} cannot be hashed into a mesh key")
+
+
+def cad_mesh_key(path: str | os.PathLike, options: Mapping) -> str:
+    """sha256 of the file bytes, the options, the gmsh version and `MESHER_VERSION`."""
+    digest = hashlib.sha256()
+    digest.update(Path(path).read_bytes())
+    text = json.dumps({"options": _canonical(options), "gmsh": gmsh.__version__,
+                       "mesher": MESHER_VERSION}, sort_keys=True)
+    digest.update(text.encode())
+    return digest.hexdigest()
+
+
+def mesh_cad_cached(path: str | os.PathLike, *, cache_dir: str | os.PathLike,
+                    out: str | os.PathLike | None = None, comm=None, **options) -> CadMeshResult:
+    """`mesh_cad`, reusing `<cache_dir>/<key>.msh` when the file and options are unchanged.
+
+    Args:
+        path: the CAD file.
+        cache_dir: where meshes and their reports (`<key>.json`) are kept.
+        out: if given, the mesh is also copied there (and `result.msh` points to it).
+        comm: MPI communicator, as for `mesh_cad`.
+        **options: the keyword arguments of `mesh_cad` (except `out` and `comm`).
+
+    Returns:
+        The report; `result.cached` tells whether the mesh came from the cache.
+    """
+    key = cad_mesh_key(path, options)
+    return _on_rank0(comm, lambda: _cached(Path(path), Path(cache_dir), key, out, options))
+
+
+def _cached(path: Path, cache_dir: Path, key: str, out, options: Mapping) -> CadMeshResult:
+    msh, report = cache_dir / f"{key}.msh", cache_dir / f"{key}.json"
+    if msh.is_file() and report.is_file():
+        result = dataclasses.replace(CadMeshResult.from_dict(json.loads(report.read_text())),
+                                     msh=str(msh), cached=True)
+        logger.info("%s: mesh reused from %s", path, msh)
+    else:
+        result = mesh_cad(path, out=msh, comm=_SERIAL, **options)
+        partial = report.with_name(report.name + ".partial")
+        partial.write_text(json.dumps(result.to_dict(), indent=1))
+        os.replace(partial, report)
+    if out is not None:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(msh, out)
+        result = dataclasses.replace(result, msh=str(out))
+    return result
+
+
+# ---------------------------------------------------------------- MPI: rank 0 works, all return
+
+
+class _Serial:
+    """A stand-in communicator of size 1 (no MPI)."""
+
+    rank, size = 0, 1
+
+
+_SERIAL = _Serial()
+
+
+def _world():
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        return _SERIAL
+    return MPI.COMM_WORLD
+
+
+def _on_rank0(comm, work: Callable[[], CadMeshResult]) -> CadMeshResult:
+    """Run `work` on rank 0 only; every rank returns its result or raises its error."""
+    comm = _world() if comm is None else comm
+    if comm.size == 1:
+        return work()
+    outcome, error = None, None
+    if comm.rank == 0:
+        try:
+            outcome = ("ok", work().to_dict())
+        except Exception as exc:  # re-raised below, after the other ranks are told
+            error = exc
+            outcome = (type(exc).__name__, str(exc))
+    outcome = comm.bcast(outcome, root=0)
+    if error is not None:
+        raise error
+    if outcome[0] == "ok":
+        return CadMeshResult.from_dict(outcome[1])
+    if outcome[0] == CadError.__name__:
+        raise CadError(outcome[1])
+    raise RuntimeError(f"mesh_cad failed on rank 0: {outcome[0]}: {outcome[1]}")
