@@ -1,0 +1,54 @@
+"""The nonlinear solid reference gives the same answers on 1 and 2 MPI ranks."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+from mpi4py import MPI
+
+import dolfinx
+import numpy as np
+import pytest
+
+from reduce.nonlinear.material import SaintVenantKirchhoff
+from reduce.nonlinear.model import Load, NonlinearModel
+from reduce.nonlinear.rigid import RigidBody
+from reduce.nonlinear.sweep import sweep
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def case(comm) -> dict:
+    """A three-step moment sweep of a cantilever with an L-link mass (Sect. 5.1 layout)."""
+    length, b = 0.1, 0.01
+    msh = dolfinx.mesh.create_box(comm, [[0, 0, 0], [length, b, 1.5 * b]], [8, 2, 2],
+                                  dolfinx.mesh.CellType.hexahedron)
+    body = RigidBody((length, b / 2, 0.75 * b), mass=0.05,
+                     mass_point=(length + 0.05, -0.02, 0.75 * b))
+    model = NonlinearModel(msh, SaintVenantKirchhoff(210e9, 0.3), 7800.0,
+                           clamped=lambda x: np.isclose(x[0], 0.0),
+                           interface=lambda x: np.isclose(x[0], length), body=body)
+    recs = sweep(model, [Load.moment_z(m, gravity=(0, -9.81, 0)) for m in (0.0, 150.0, 300.0)],
+                 n_modes=5)
+    return {"q": [r.q.tolist() for r in recs], "f": [r.tracked.tolist() for r in recs]}
+
+
+@pytest.mark.petsc
+@pytest.mark.mpi
+def test_two_ranks_match_one_rank():
+    serial = case(MPI.COMM_SELF)
+    out = subprocess.run([str(ROOT / ".venv/bin/mpiexec"), "-n", "2", sys.executable,
+                          __file__], capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert out.returncode == 0, out.stderr[-2000:]
+    parallel = json.loads(out.stdout.strip().splitlines()[-1])
+    assert np.allclose(parallel["q"], serial["q"], rtol=1e-8, atol=1e-12)
+    assert np.allclose(parallel["f"], serial["f"], rtol=1e-7)
+    assert abs(serial["q"][-1][5]) > 0.05  # the sweep really rotates the end
+
+
+if __name__ == "__main__":
+    result = case(MPI.COMM_WORLD)
+    if MPI.COMM_WORLD.rank == 0:
+        print(json.dumps(result))

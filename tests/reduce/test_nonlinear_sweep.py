@@ -1,0 +1,71 @@
+"""Load sweeps: MAC tracking, storage and resuming an interrupted sweep."""
+
+import csv
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+from mpi4py import MPI
+
+import dolfinx
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.petsc
+
+from reduce.nonlinear.material import SaintVenantKirchhoff  # noqa: E402
+from reduce.nonlinear.model import Load, NonlinearModel  # noqa: E402
+from reduce.nonlinear.output import mode_writer  # noqa: E402
+from reduce.nonlinear.rigid import RigidBody  # noqa: E402
+from reduce.nonlinear.solvers import eigenmodes  # noqa: E402
+from reduce.nonlinear.sweep import sweep  # noqa: E402
+from reduce.nonlinear.tracking import mac_matrix, track  # noqa: E402
+
+LENGTH, B = 0.1, 0.01
+
+
+def _model():
+    msh = dolfinx.mesh.create_box(MPI.COMM_WORLD, [[0, 0, 0], [LENGTH, B, 1.2 * B]],
+                                  [6, 2, 2], dolfinx.mesh.CellType.hexahedron)
+    body = RigidBody((LENGTH, B / 2, 0.6 * B), mass=0.02,
+                     mass_point=(LENGTH + 0.03, -0.01, 0.6 * B))
+    return NonlinearModel(msh, SaintVenantKirchhoff(210e9, 0.3), 7800.0,
+                          clamped=lambda x: np.isclose(x[0], 0.0),
+                          interface=lambda x: np.isclose(x[0], LENGTH), body=body)
+
+
+LOADS = [Load.moment_z(m) for m in (0.0, 100.0, 200.0, 300.0)]
+
+
+def test_track_follows_shapes_through_a_swap():
+    labels, mac = track(np.array([[0.98, 0.01, 0.0], [0.0, 0.1, 0.9], [0.01, 0.85, 0.1]]),
+                        np.array([0, 1, 2]))
+    assert labels.tolist() == [0, 2, 1]
+    assert mac.tolist() == [0.98, 0.85, 0.9]
+    with pytest.raises(ValueError, match="does not fit"):
+        track(np.eye(3), np.arange(2))
+
+
+def test_mac_of_mass_orthonormal_modes_is_identity():
+    model = _model()
+    w = model.create_w()
+    modes = eigenmodes(model.tangent(w, Load()), model.mass(w, Load()), 4)
+    assert np.allclose(mac_matrix(modes.vectors, modes.vectors, model.mass(w, Load())),
+                       np.eye(4), atol=1e-10)
+
+
+def test_interrupted_sweep_resumes_to_the_same_result(tmp_path):
+    full = sweep(_model(), LOADS, n_modes=4)
+    seen = []
+    sweep(_model(), LOADS[:2], n_modes=4, directory=tmp_path, progress=seen.append)
+    resumed = sweep(_model(), LOADS, n_modes=4, directory=tmp_path, progress=seen.append,
+                    mode_writer=mode_writer(tmp_path / "vtk"))
+    assert [r.step for r in seen] == [0, 1, 2, 3]  # steps 0, 1 not recomputed
+    for a, b in zip(full, resumed, strict=True):
+        assert np.allclose(a.q, b.q, rtol=1e-9, atol=1e-14)
+        assert np.allclose(a.tracked, b.tracked, rtol=1e-9)
+        assert a.labels.tolist() == b.labels.tolist()
+    with (tmp_path / "steps.csv").open() as fh:
+        assert len(list(csv.reader(fh))) == 1 + len(LOADS)
+    assert (tmp_path / "vtk" / "modes_0003.pvd").exists()
+    # a different sweep in the same directory is refused, not silently mixed
+    with pytest.raises(ValueError, match="another load"):
+        sweep(_model(), [Load.moment_z(5.0)] * 4, n_modes=4, directory=tmp_path)
