@@ -185,8 +185,9 @@ def mesh_cad(path: str | os.PathLike, *, interfaces: Mapping, out: str | os.Path
         path: the CAD file (.step/.stp, .iges/.igs, .brep/.brp).
         interfaces: {"p": selector or Interface, "q": ...}; coordinates in metres.
         out: the .msh file to write (format 4.1).
-        unit: the CAD length unit ("mm", "m", ...; see `UNITS`). Required for BREP; for STEP it
-            must agree with the header; for IGES the header's unit is used.
+        unit: the CAD length unit ("mm", "m", ...; see `UNITS`). Required for BREP (no unit in
+            the file); for STEP and IGES the header's unit is used and `unit`, if given, must
+            agree with it.
         size: element size in metres, or
         target_dofs: the wanted number of DOFs, 3 × nodes; the size is iterated to within 10 %
             (at most `max_iterations` meshes).
@@ -218,7 +219,7 @@ def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
     if not path.is_file():
         raise CadError(f"{path}: no such CAD file")
     gmsh_options, unit = cad_gmsh.import_options(path, opts.unit, opts.heal)
-    with cad_gmsh.gmsh_session(gmsh_options):
+    with cad_gmsh.gmsh_session({**cad_gmsh.MESH_OPTIONS, **gmsh_options}):
         solids = cad_gmsh.import_cad(path, opts.heal)
         chosen = select_interfaces(opts.interfaces)
         groups = cad_gmsh.volume_groups(solids, opts.materials)
@@ -275,9 +276,6 @@ def _add_groups(chosen: Mapping[str, InterfaceReport], groups: Mapping[str, list
 def _write(out: Path) -> None:
     """Write the physical groups as .msh 4.1 (ASCII), atomically."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
-    gmsh.option.setNumber("Mesh.Binary", 0)
-    gmsh.option.setNumber("Mesh.SaveAll", 0)
     partial = out.with_name(out.name + ".partial.msh")
     gmsh.write(str(partial))
     os.replace(partial, out)

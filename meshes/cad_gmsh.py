@@ -26,6 +26,14 @@ _FORMATS = {".step": "step", ".stp": "step", ".iges": "iges", ".igs": "iges",
             ".brep": "brep", ".brp": "brep"}
 _SI_PREFIX = {"$": "m", ".CENTI.": "cm", ".MILLI.": "mm", ".MICRO.": "um"}
 _NAMED_UNITS = {"INCH": "in", "FOOT": "ft"}
+#: Options every meshing session sets (and restores afterwards): .msh 4.1 ASCII with only the
+#: physical groups, size from `Mesh.MeshSizeMax` (and the refinement field), curved P2 elements
+#: untangled by gmsh's high-order optimiser.
+MESH_OPTIONS = {"Mesh.MshFileVersion": 4.1, "Mesh.Binary": 0, "Mesh.SaveAll": 0,
+                "Mesh.MeshSizeMax": 1e22, "Mesh.MeshSizeFromPoints": 0,
+                "Mesh.MeshSizeExtendFromBoundary": 1, "Mesh.ElementOrder": 1,
+                "Mesh.HighOrderOptimize": 2}
+_IGES_UNIT_FLAGS = {1: "in", 2: "mm", 4: "ft", 6: "m", 10: "cm", 11: "um"}
 # healing on import; sewing is left out because it merges touching solids into one shell (it is
 # applied by `import_cad` only when a file yields faces but no solid)
 _HEALING = ("Geometry.OCCFixDegenerated", "Geometry.OCCFixSmallEdges",
@@ -72,11 +80,45 @@ def step_unit(path: Path) -> str | None:
     return _NAMED_UNITS.get(named.group(1).upper()) if named else None
 
 
+def _iges_global_fields(text: str) -> list[str]:
+    """The parameters of an IGES global section (Hollerith strings nH... decoded)."""
+    delim, end, fields, i = ",", ";", [], 0
+    while i < len(text) and len(fields) < 15:
+        hollerith = re.match(r"\s*(\d+)H", text[i:])
+        if hollerith:
+            start = i + hollerith.end()
+            value, i = text[start:start + int(hollerith.group(1))], start + int(hollerith.group(1))
+        else:
+            j = min((k for k in (text.find(delim, i), text.find(end, i)) if k >= 0),
+                    default=len(text))
+            value, i = text[i:j].strip(), j
+        fields.append(value)
+        if len(fields) == 1 and value:
+            delim = value
+        if len(fields) == 2 and value:
+            end = value
+        if i < len(text) and text[i] == end:
+            break
+        i += 1
+    return fields
+
+
+def iges_unit(path: Path) -> str | None:
+    """The length unit of an IGES file (global parameter 14, the unit flag), or None."""
+    lines = path.read_text(errors="replace").splitlines()
+    text = "".join(line[:72] for line in lines if len(line) > 72 and line[72] == "G")
+    fields = _iges_global_fields(text)
+    try:
+        return _IGES_UNIT_FLAGS.get(int(fields[13]))
+    except (IndexError, ValueError):
+        return None
+
+
 def import_options(path: Path, unit: str | None, heal: bool) -> tuple[dict, str]:
     """The gmsh options that import `path` in metres, and the unit the geometry is taken to be in.
 
     STEP and IGES files declare their unit; OpenCASCADE converts it to metres
-    (`Geometry.OCCTargetUnit`). A `unit` given for a STEP file must agree with its header.
+    (`Geometry.OCCTargetUnit`). A `unit` given for them must agree with the file's header.
     BREP files carry no unit, so `unit` is required and applied as `Geometry.OCCScaling`.
     With `heal`, gmsh's OpenCASCADE fixes (degenerated edges, small edges and faces, making
     solids from closed shells) are applied on import.
@@ -89,9 +131,10 @@ def import_options(path: Path, unit: str | None, heal: bool) -> tuple[dict, str]
         if unit is None:
             raise CadError(f"{path}: a BREP file carries no length unit; pass unit=")
         return {**options, "Geometry.OCCScaling": UNITS[unit]}, unit
-    declared = step_unit(path) if fmt == "step" else None
+    declared = step_unit(path) if fmt == "step" else iges_unit(path)
     if unit is not None and declared is not None and unit != declared:
-        raise CadError(f"{path}: unit={unit!r} given but the STEP header declares {declared!r}")
+        raise CadError(f"{path}: unit={unit!r} given but the {fmt.upper()} header declares "
+                       f"{declared!r}")
     return {**options, "Geometry.OCCTargetUnit": "M"}, declared or unit or "file header"
 
 

@@ -132,6 +132,7 @@ def cad_dir(tmp_path_factory) -> Path:
     _write_cad(d / "arc.step", _arc_bar)
     _write_cad(d / "fork.step", _fork)
     _write_cad(d / "blocks.step", _two_blocks)
+    _write_cad(d / "bar.igs", _bar)
     return d
 
 
@@ -168,6 +169,21 @@ def test_brep_needs_a_unit_and_scales_like_step(cad_dir, tmp_path):
                                   "q": FaceAtPoint((1.0, 0.05, 0.05), 1e-8)},
                       out=tmp_path / "bar_cm.msh")
     assert res_cm.cad_volume == pytest.approx(1e3 * res.cad_volume, rel=1e-9)
+
+
+def test_iges_faces_are_healed_into_a_solid(cad_dir, tmp_path):
+    # gmsh exports the box to IGES as six trimmed surfaces: healing sews them into one solid
+    res = mesh_cad(cad_dir / "bar.igs", size=4 * MM, interfaces=_bar_ends(),
+                   out=tmp_path / "bar.msh")
+    assert res.unit == "mm"  # read from the IGES global section (unit flag 2)
+    assert res.cad_volume == pytest.approx(math.prod(BAR) * MM**3, rel=1e-9)
+    assert res.mesh_volume == pytest.approx(res.cad_volume, rel=1e-9)
+    with pytest.raises(CadError, match="no solid found"):
+        mesh_cad(cad_dir / "bar.igs", size=4 * MM, interfaces=_bar_ends(),
+                 out=tmp_path / "x.msh", heal=False)
+    with pytest.raises(CadError, match=r"unit='in' given but the IGES header declares 'mm'"):
+        mesh_cad(cad_dir / "bar.igs", unit="in", size=4 * MM, interfaces=_bar_ends(),
+                 out=tmp_path / "x.msh")
 
 
 def test_step_unit_must_agree_with_header(cad_dir, tmp_path):
@@ -349,6 +365,44 @@ def test_materials_per_solid(cad_dir, tmp_path):
     with pytest.raises(CadError, match="materials: 7 matches no solid"):
         mesh_cad(cad_dir / "blocks.step", size=4 * MM, interfaces=ends, out=tmp_path / "x.msh",
                  materials={7: "steel"})
+
+
+def test_materials_by_cad_name(cad_dir, tmp_path):
+    text = (cad_dir / "blocks.step").read_text()
+    for k, name in ((1, "Left block"), (2, "Right block")):
+        text = re.sub(rf"'Open CASCADE STEP translator [\d.]+ \d+\.{k}'", f"'{name}'", text)
+    (tmp_path / "named.step").write_text(text)
+    res = mesh_cad(tmp_path / "named.step", size=4 * MM, interfaces=_bar_ends(),
+                   out=tmp_path / "m.msh", materials={"Right block": "aluminium", 0: "steel"})
+    by_group = {s.group: s for s in res.solids}
+    assert by_group["steel"].cad_name.endswith("Left block")
+    assert by_group["aluminium"].cad_name.endswith("Right block")
+
+
+def test_overlapping_solids_raise(tmp_path):
+    def overlapping(occ):
+        occ.addBox(0, 0, 0, 60, 10, 10)
+        occ.addBox(40, 0, 0, 60, 10, 10)
+
+    step = _write_cad(tmp_path / "overlap.step", overlapping)
+    with pytest.raises(CadError, match="solids 0 and 1 overlap"):
+        mesh_cad(step, size=4 * MM, interfaces=_bar_ends(), out=tmp_path / "x.msh")
+
+
+def test_caller_gmsh_state_is_restored(cad_dir, tmp_path):
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("mine")
+        before = {k: gmsh.option.getNumber(k) for k in ("Mesh.MeshSizeMax", "Mesh.SaveAll",
+                                                          "Mesh.ElementOrder")}
+        mesh_cad(cad_dir / "bar.step", size=4 * MM, interfaces=_bar_ends(),
+                 out=tmp_path / "bar.msh")
+        after = {k: gmsh.option.getNumber(k) for k in before}
+        assert gmsh.isInitialized() and gmsh.model.getCurrent() == "mine"
+    finally:
+        gmsh.finalize()
+    assert after == before
 
 
 def test_msh_file_groups(cad_dir, tmp_path):
