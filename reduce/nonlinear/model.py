@@ -56,12 +56,21 @@ class Load:
         return cls(rigid=(0.0,) * 5 + (float(moment),), gravity=tuple(gravity))
 
 
-def boundary_nodes(space: dolfinx.fem.FunctionSpace, marker: Marker) -> np.ndarray:
-    """Owned blocked DOFs (nodes) of ``space`` on boundary facets selected by ``marker``."""
+def boundary_nodes(space: dolfinx.fem.FunctionSpace, where: Marker | np.ndarray) -> np.ndarray:
+    """Owned blocked DOFs (nodes) of ``space`` on a boundary region.
+
+    Args:
+        space: The displacement space.
+        where: A marker ``x -> bool`` of boundary facets, or local facet indices (e.g.
+            ``facet_tags.find(tag)`` of a gmsh physical group).
+    """
     msh = space.mesh
     fdim = msh.topology.dim - 1
     msh.topology.create_connectivity(fdim, msh.topology.dim)
-    facets = dolfinx.mesh.locate_entities_boundary(msh, fdim, marker)
+    if callable(where):
+        facets = dolfinx.mesh.locate_entities_boundary(msh, fdim, where)
+    else:
+        facets = np.asarray(where, dtype=np.int32)
     nodes = dolfinx.fem.locate_dofs_topological(space, fdim, facets)
     return nodes[nodes < space.dofmap.index_map.size_local]
 
@@ -73,15 +82,17 @@ class NonlinearModel:
         mesh: The solid's mesh (any cell type DOLFINx supports).
         material: A material of :mod:`reduce.nonlinear.material`.
         density: ρ [kg/m³].
-        clamped: Marker ``x -> bool`` of the clamped boundary facets (u = 0).
-        interface: Marker of the interface facets rigidly attached to ``body``.
+        clamped: The clamped boundary facets (u = 0): a marker ``x -> bool`` or local
+            facet indices.
+        interface: The interface facets rigidly attached to ``body`` (same forms).
         body: The rigid body; required when ``interface`` is given.
         degree: Polynomial degree of the displacement (2: quadratic elements).
         quadrature_degree: Quadrature degree of all forms.
     """
 
-    def __init__(self, mesh, material, density: float, clamped: Marker | None = None,
-                 interface: Marker | None = None, body: RigidBody | None = None,
+    def __init__(self, mesh, material, density: float,
+                 clamped: Marker | np.ndarray | None = None,
+                 interface: Marker | np.ndarray | None = None, body: RigidBody | None = None,
                  degree: int = 2, quadrature_degree: int | None = None):
         if (interface is None) != (body is None):
             raise ValueError("NonlinearModel needs both `interface` and `body`, or neither")
@@ -115,7 +126,7 @@ class NonlinearModel:
         self._mass_form = dolfinx.fem.form(self.density * ufl.inner(du, v) * dx)
         self._energy_form = dolfinx.fem.form(energy)
 
-    def _make_layout(self, clamped: Marker | None, interface: Marker | None) -> lay.Layout:
+    def _make_layout(self, clamped, interface) -> lay.Layout:
         imap = self.space.dofmap.index_map
         empty = np.zeros(0, dtype=np.int32)
         cl = boundary_nodes(self.space, clamped) if clamped is not None else empty

@@ -1,0 +1,76 @@
+"""Build a `NonlinearModel` from a validated spec and run its sweeps (the CLI's logic)."""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+from mpi4py import MPI
+
+import dolfinx
+
+from dynamics.exceptions import ConvergenceError
+from reduce.nonlinear.material import NeoHookean, SaintVenantKirchhoff
+from reduce.nonlinear.model import NonlinearModel
+from reduce.nonlinear.output import mode_writer
+from reduce.nonlinear.rigid import RigidBody
+from reduce.nonlinear.spec import Spec, SpecError, load_spec
+from reduce.nonlinear.sweep import sweep
+
+logger = logging.getLogger(__name__)
+
+
+def _mesh_and_regions(spec: Spec, comm):
+    """The mesh and the clamped / interface facet selections."""
+    m = spec.mesh
+    regions = [spec.clamped, spec.interface]
+    if "file" not in m:
+        msh = dolfinx.mesh.create_box(comm, m["box"], m["cells"],
+                                      dolfinx.mesh.CellType.hexahedron)
+        return msh, [r.marker() if r is not None else None for r in regions]
+    data = dolfinx.io.gmsh.read_from_msh(str(m["file"]), comm, 0, gdim=3)
+    out = []
+    for r in regions:
+        if r is None or r.group is None:
+            out.append(r.marker() if r is not None else None)
+            continue
+        if r.group not in data.physical_groups:
+            raise SpecError(f"{m['file']}: no physical group {r.group!r}; "
+                            f"groups: {sorted(data.physical_groups)}")
+        out.append(data.facet_tags.find(data.physical_groups[r.group].tag))
+    return data.mesh, out
+
+
+def build_model(spec: Spec, comm=MPI.COMM_WORLD) -> NonlinearModel:
+    """The model a spec describes."""
+    msh, (clamped, interface) = _mesh_and_regions(spec, comm)
+    mat = spec.material
+    law = SaintVenantKirchhoff if mat["law"] == "saint-venant-kirchhoff" else NeoHookean
+    body = RigidBody(**spec.body) if spec.body is not None else None
+    return NonlinearModel(msh, law(mat["young"], mat["poisson"]), mat["density"],
+                          clamped=clamped, interface=interface, body=body,
+                          degree=spec.mesh["degree"])
+
+
+def run(path: str, level: int = logging.INFO) -> int:
+    """Run every sweep of the spec at ``path``; 0 on success, 1 with a message otherwise."""
+    comm = MPI.COMM_WORLD
+    if comm.rank == 0:
+        logging.basicConfig(level=level, stream=sys.stderr,
+                            format="%(asctime)s %(name)s: %(message)s")
+    try:
+        spec = load_spec(path)
+        for s in spec.sweeps:
+            model = build_model(spec, comm)
+            logger.info("%s: %d unknowns, %d load steps -> %s", path, model.layout.n_w_global,
+                        len(s.loads), s.directory)
+            writer = mode_writer(s.directory) if s.write_modes else None
+            recs = sweep(model, s.loads, n_modes=s.n_modes, directory=s.directory,
+                         mode_writer=writer)
+            logger.info("done: θz = %.4f rad at the last step", recs[-1].q[5])
+    except (SpecError, ConvergenceError, FileNotFoundError) as err:
+        if comm.rank == 0:
+            print(f"error: {err}", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,58 @@
+"""The Sect. 5.1 flexure with its L-shaped link and point mass, as a `NonlinearModel`.
+
+Sheet flexure of length l = 40 mm along x, height h = 40 mm along z and thickness
+t = 0.32 mm along y (bending about z), steel E = 210 GPa, ν = 0.3, ρ = 7800 kg/m³.  The
+face x = 0 is clamped; the face x = l is rigid over the full height (the paper's MPC
+elements) and carries the massless L-link, 0.25 m along x and 0.1 m along −y, with
+m = 0.01 kg at its end.  The moment M acts on the z-hinge angle θz.  h, t and the steel
+data are reconstructed (the paper's Fig. 9 values are not in the text), see
+``docs/nonlinear-reference.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from mpi4py import MPI
+
+import dolfinx
+import numpy as np
+
+from reduce.nonlinear.material import SaintVenantKirchhoff
+from reduce.nonlinear.model import NonlinearModel
+from reduce.nonlinear.rigid import RigidBody
+
+
+@dataclasses.dataclass(frozen=True)
+class Flexure:
+    """Dimensions [m], material and rigid link of the Sect. 5.1 flexure."""
+
+    length: float = 0.04
+    height: float = 0.04
+    thickness: float = 0.32e-3
+    young: float = 210e9
+    poisson: float = 0.3
+    density: float = 7800.0
+    link_x: float = 0.25
+    link_y: float = -0.1
+    mass: float = 0.01
+
+    @property
+    def bending_stiffness(self) -> float:
+        """EI = E h t³ / 12 about z (beam value; a wide sheet is stiffer by ≤ 1/(1 − ν²))."""
+        return self.young * self.height * self.thickness**3 / 12.0
+
+
+def flexure_model(comm: MPI.Comm, cells: tuple[int, int, int], flexure: Flexure = Flexure(),
+                  degree: int = 2) -> NonlinearModel:
+    """Structured hexahedral model, ``cells`` = (along l, through t, along h)."""
+    f = flexure
+    msh = dolfinx.mesh.create_box(
+        comm, [[0.0, -f.thickness / 2, -f.height / 2], [f.length, f.thickness / 2, f.height / 2]],
+        list(cells), dolfinx.mesh.CellType.hexahedron)
+    body = RigidBody((f.length, 0.0, 0.0), mass=f.mass,
+                     mass_point=(f.length + f.link_x, f.link_y, 0.0))
+    return NonlinearModel(msh, SaintVenantKirchhoff(f.young, f.poisson), f.density,
+                          clamped=lambda x: np.isclose(x[0], 0.0),
+                          interface=lambda x: np.isclose(x[0], f.length), body=body,
+                          degree=degree)
