@@ -174,11 +174,22 @@ def _options(**kwargs) -> _Options:
     return _Options(refinement=refinement, **kwargs)
 
 
-def mesh_cad(path: str | os.PathLike, *, interfaces: Mapping, out: str | os.PathLike,
-             unit: str | None = None, size: float | None = None, target_dofs: int | None = None,
-             order: int = 2, refine_near_interfaces: InterfaceRefinement | float | None = None,
-             materials: Mapping | None = None, heal: bool = True, poor_sicn: float = 0.1,
-             max_iterations: int = 5, comm=None) -> CadMeshResult:
+def mesh_cad(
+    path: str | os.PathLike,
+    *,
+    interfaces: Mapping,
+    out: str | os.PathLike,
+    unit: str | None = None,
+    size: float | None = None,
+    target_dofs: int | None = None,
+    order: int = 2,
+    refine_near_interfaces: InterfaceRefinement | float | None = None,
+    materials: Mapping | None = None,
+    heal: bool = True,
+    poor_sicn: float = 0.1,
+    max_iterations: int = 5,
+    comm=None,
+) -> CadMeshResult:
     """Mesh a STEP/IGES/BREP file with tagged interfaces p and q; collective over `comm`.
 
     Args:
@@ -190,7 +201,7 @@ def mesh_cad(path: str | os.PathLike, *, interfaces: Mapping, out: str | os.Path
             agree with it.
         size: element size in metres, or
         target_dofs: the wanted number of DOFs, 3 × nodes; the size is iterated to within 10 %
-            (at most `max_iterations` meshes).
+            (at most `max_iterations` meshes, then the closest one is kept).
         order: element order, 2 (quadratic tetrahedra, default) or 1.
         refine_near_interfaces: an `InterfaceRefinement`, or its size ratio as a number.
         materials: {solid index or CAD name: material}; one volume group per material.
@@ -208,10 +219,18 @@ def mesh_cad(path: str | os.PathLike, *, interfaces: Mapping, out: str | os.Path
         CadError: unreadable file, unit mismatch, bad interface selection (see
             `meshes.cad_select.select_interfaces`), bad materials or options.
     """
-    opts = _options(interfaces=interfaces, unit=unit, size=size, target_dofs=target_dofs,
-                    order=order, refine_near_interfaces=refine_near_interfaces,
-                    materials=materials, heal=heal, poor_sicn=poor_sicn,
-                    max_iterations=max_iterations)
+    opts = _options(
+        interfaces=interfaces,
+        unit=unit,
+        size=size,
+        target_dofs=target_dofs,
+        order=order,
+        refine_near_interfaces=refine_near_interfaces,
+        materials=materials,
+        heal=heal,
+        poor_sicn=poor_sicn,
+        max_iterations=max_iterations,
+    )
     return _on_rank0(comm, lambda: _mesh(Path(path), Path(out), opts))
 
 
@@ -227,18 +246,25 @@ def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
         _add_groups(chosen, groups, solids)
         _write(out)
         return CadMeshResult(
-            source=str(path), msh=str(out), unit=unit, order=opts.order, size=size,
-            n_nodes=iterations[-1][1] // 3, n_dofs=iterations[-1][1],
-            iterations=tuple(iterations), interfaces=_mesh_interfaces(chosen),
+            source=str(path),
+            msh=str(out),
+            unit=unit,
+            order=opts.order,
+            size=size,
+            n_nodes=iterations[-1][1] // 3,
+            n_dofs=iterations[-1][1],
+            iterations=tuple(iterations),
+            interfaces=_mesh_interfaces(chosen),
             solids=_solid_reports(solids, groups),
             quality=_quality(opts.poor_sicn),
             cad_volume=sum(gmsh.model.occ.getMass(3, t) for t, _ in solids),
             mesh_volume=sum(cad_gmsh.measure(3, t)[0] for t, _ in solids),
-            gmsh_version=gmsh.__version__)
+            gmsh_version=gmsh.__version__,
+        )
 
 
 def _mesh_at_size(opts: _Options, faces: list[int]) -> tuple[float, list[tuple[float, int]]]:
-    """Mesh at `opts.size`, or iterate h_{k+1} = h_k (n_k / n_target)^(1/3) towards target_dofs."""
+    """Mesh at `opts.size`, or iterate the size towards `opts.target_dofs` (see `_next_size`)."""
     threshold = None
     if opts.refinement is not None:
         threshold = cad_gmsh.add_refinement(faces, opts.refinement)[1]
@@ -252,21 +278,34 @@ def _mesh_at_size(opts: _Options, faces: list[int]) -> tuple[float, list[tuple[f
         return opts.size, [(opts.size, dofs(opts.size))]
     volume = sum(gmsh.model.occ.getMass(3, t) for _, t in gmsh.model.getEntities(3))
     h = (_DOFS_PER_VOLUME * volume / opts.target_dofs) ** (1.0 / 3.0)
-    history = []
+    history: list[tuple[float, int]] = []
     for _ in range(opts.max_iterations):
-        n = dofs(h)
-        history.append((h, n))
-        if abs(n / opts.target_dofs - 1.0) <= _DOF_TOL:
+        history.append((h, dofs(h)))
+        if abs(history[-1][1] / opts.target_dofs - 1.0) <= _DOF_TOL:
             break
-        h *= (n / opts.target_dofs) ** (1.0 / 3.0)
+        h = _next_size(history, opts.target_dofs)
     best = min(history, key=lambda hn: abs(np.log(hn[1] / opts.target_dofs)))
     if best != history[-1]:
         history.append((best[0], dofs(best[0])))
     return history[-1][0], history
 
 
-def _add_groups(chosen: Mapping[str, InterfaceReport], groups: Mapping[str, list],
-                solids: list[tuple[int, str]]) -> None:
+def _next_size(history: list[tuple[float, int]], target: int) -> float:
+    """Size for the next try, from n ∝ h^(−k): k = 3 at first, then fitted to the last two meshes.
+
+    The fitted exponent is kept within [1.5, 4] (surface-dominated small meshes have k < 3).
+    """
+    h1, n1 = history[-1]
+    k = 3.0
+    if len(history) > 1 and history[-2][0] != h1 and history[-2][1] != n1:
+        h0, n0 = history[-2]
+        k = float(np.clip(-np.log(n1 / n0) / np.log(h1 / h0), 1.5, 4.0))
+    return h1 * (n1 / target) ** (1.0 / k)
+
+
+def _add_groups(
+    chosen: Mapping[str, InterfaceReport], groups: Mapping[str, list], solids: list[tuple[int, str]]
+) -> None:
     for name, report in chosen.items():
         gmsh.model.addPhysicalGroup(2, list(report.faces), tag=INTERFACE_TAGS[name], name=name)
     for k, (group, members) in enumerate(groups.items(), start=1):
@@ -285,8 +324,9 @@ def _mesh_interfaces(chosen: Mapping[str, InterfaceReport]) -> dict[str, Interfa
     reports = {}
     for name, r in chosen.items():
         measured = [cad_gmsh.measure(2, t) for t in r.faces]
-        reports[name] = dataclasses.replace(r, mesh_area=sum(a for a, _ in measured),
-                                            n_facets=sum(n for _, n in measured))
+        reports[name] = dataclasses.replace(
+            r, mesh_area=sum(a for a, _ in measured), n_facets=sum(n for _, n in measured)
+        )
     return reports
 
 
@@ -295,9 +335,16 @@ def _solid_reports(solids: list[tuple[int, str]], groups: Mapping[str, list]):
     reports = []
     for i, (tag, name) in enumerate(solids):
         volume, count = cad_gmsh.measure(3, tag)
-        reports.append(SolidReport(index=i, cad_name=name, group=group_of[i],
-                                   cad_volume=gmsh.model.occ.getMass(3, tag),
-                                   mesh_volume=volume, n_elements=count))
+        reports.append(
+            SolidReport(
+                index=i,
+                cad_name=name,
+                group=group_of[i],
+                cad_volume=gmsh.model.occ.getMass(3, tag),
+                mesh_volume=volume,
+                n_elements=count,
+            )
+        )
     return tuple(reports)
 
 
@@ -305,10 +352,16 @@ def _quality(poor_sicn: float) -> QualityReport:
     sicn = cad_gmsh.element_qualities("minSICN")
     gamma = cad_gmsh.element_qualities("gamma")
     sj = cad_gmsh.element_qualities("minSJ")
-    return QualityReport(n_elements=len(sicn), min_sicn=float(sicn.min()),
-                         mean_sicn=float(sicn.mean()), min_gamma=float(gamma.min()),
-                         mean_gamma=float(gamma.mean()), min_sj=float(sj.min()),
-                         poor_sicn=poor_sicn, n_poor=int((sicn < poor_sicn).sum()))
+    return QualityReport(
+        n_elements=len(sicn),
+        min_sicn=float(sicn.min()),
+        mean_sicn=float(sicn.mean()),
+        min_gamma=float(gamma.min()),
+        mean_gamma=float(gamma.mean()),
+        min_sj=float(sj.min()),
+        poor_sicn=poor_sicn,
+        n_poor=int((sicn < poor_sicn).sum()),
+    )
 
 
 # ---------------------------------------------------------------- content hash and cache
@@ -335,14 +388,22 @@ def cad_mesh_key(path: str | os.PathLike, options: Mapping) -> str:
     """sha256 of the file bytes, the options, the gmsh version and `MESHER_VERSION`."""
     digest = hashlib.sha256()
     digest.update(Path(path).read_bytes())
-    text = json.dumps({"options": _canonical(options), "gmsh": gmsh.__version__,
-                       "mesher": MESHER_VERSION}, sort_keys=True)
+    text = json.dumps(
+        {"options": _canonical(options), "gmsh": gmsh.__version__, "mesher": MESHER_VERSION},
+        sort_keys=True,
+    )
     digest.update(text.encode())
     return digest.hexdigest()
 
 
-def mesh_cad_cached(path: str | os.PathLike, *, cache_dir: str | os.PathLike,
-                    out: str | os.PathLike | None = None, comm=None, **options) -> CadMeshResult:
+def mesh_cad_cached(
+    path: str | os.PathLike,
+    *,
+    cache_dir: str | os.PathLike,
+    out: str | os.PathLike | None = None,
+    comm=None,
+    **options,
+) -> CadMeshResult:
     """`mesh_cad`, reusing `<cache_dir>/<key>.msh` when the file and options are unchanged.
 
     Args:
@@ -362,8 +423,9 @@ def mesh_cad_cached(path: str | os.PathLike, *, cache_dir: str | os.PathLike,
 def _cached(path: Path, cache_dir: Path, key: str, out, options: Mapping) -> CadMeshResult:
     msh, report = cache_dir / f"{key}.msh", cache_dir / f"{key}.json"
     if msh.is_file() and report.is_file():
-        result = dataclasses.replace(CadMeshResult.from_dict(json.loads(report.read_text())),
-                                     msh=str(msh), cached=True)
+        result = dataclasses.replace(
+            CadMeshResult.from_dict(json.loads(report.read_text())), msh=str(msh), cached=True
+        )
         logger.info("%s: mesh reused from %s", path, msh)
     else:
         result = mesh_cad(path, out=msh, comm=_SERIAL, **options)

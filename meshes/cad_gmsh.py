@@ -22,22 +22,38 @@ logger = logging.getLogger(__name__)
 
 #: Length units accepted for `unit`, in metres.
 UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "in": 0.0254, "ft": 0.3048}
-_FORMATS = {".step": "step", ".stp": "step", ".iges": "iges", ".igs": "iges",
-            ".brep": "brep", ".brp": "brep"}
+_FORMATS = {
+    ".step": "step",
+    ".stp": "step",
+    ".iges": "iges",
+    ".igs": "iges",
+    ".brep": "brep",
+    ".brp": "brep",
+}
 _SI_PREFIX = {"$": "m", ".CENTI.": "cm", ".MILLI.": "mm", ".MICRO.": "um"}
 _NAMED_UNITS = {"INCH": "in", "FOOT": "ft"}
 #: Options every meshing session sets (and restores afterwards): .msh 4.1 ASCII with only the
 #: physical groups, size from `Mesh.MeshSizeMax` (and the refinement field), curved P2 elements
 #: untangled by gmsh's high-order optimiser.
-MESH_OPTIONS = {"Mesh.MshFileVersion": 4.1, "Mesh.Binary": 0, "Mesh.SaveAll": 0,
-                "Mesh.MeshSizeMax": 1e22, "Mesh.MeshSizeFromPoints": 0,
-                "Mesh.MeshSizeExtendFromBoundary": 1, "Mesh.ElementOrder": 1,
-                "Mesh.HighOrderOptimize": 2}
+MESH_OPTIONS = {
+    "Mesh.MshFileVersion": 4.1,
+    "Mesh.Binary": 0,
+    "Mesh.SaveAll": 0,
+    "Mesh.MeshSizeMax": 1e22,
+    "Mesh.MeshSizeFromPoints": 0,
+    "Mesh.MeshSizeExtendFromBoundary": 1,
+    "Mesh.ElementOrder": 1,
+    "Mesh.HighOrderOptimize": 2,
+}
 _IGES_UNIT_FLAGS = {1: "in", 2: "mm", 4: "ft", 6: "m", 10: "cm", 11: "um"}
 # healing on import; sewing is left out because it merges touching solids into one shell (it is
 # applied by `import_cad` only when a file yields faces but no solid)
-_HEALING = ("Geometry.OCCFixDegenerated", "Geometry.OCCFixSmallEdges",
-            "Geometry.OCCFixSmallFaces", "Geometry.OCCMakeSolids")
+_HEALING = (
+    "Geometry.OCCFixDegenerated",
+    "Geometry.OCCFixSmallEdges",
+    "Geometry.OCCFixSmallFaces",
+    "Geometry.OCCMakeSolids",
+)
 
 
 @dataclass(frozen=True)
@@ -60,12 +76,13 @@ class InterfaceRefinement:
 
 
 def cad_format(path: Path) -> str:
-    """"step", "iges" or "brep" from the file suffix."""
+    """The format, "step", "iges" or "brep", from the file suffix."""
     try:
         return _FORMATS[path.suffix.lower()]
     except KeyError:
-        raise CadError(f"{path}: unknown CAD format {path.suffix!r}; expected one of "
-                       f"{sorted(_FORMATS)}") from None
+        raise CadError(
+            f"{path}: unknown CAD format {path.suffix!r}; expected one of {sorted(_FORMATS)}"
+        ) from None
 
 
 def step_unit(path: Path) -> str | None:
@@ -87,10 +104,14 @@ def _iges_global_fields(text: str) -> list[str]:
         hollerith = re.match(r"\s*(\d+)H", text[i:])
         if hollerith:
             start = i + hollerith.end()
-            value, i = text[start:start + int(hollerith.group(1))], start + int(hollerith.group(1))
+            value, i = (
+                text[start : start + int(hollerith.group(1))],
+                start + int(hollerith.group(1)),
+            )
         else:
-            j = min((k for k in (text.find(delim, i), text.find(end, i)) if k >= 0),
-                    default=len(text))
+            j = min(
+                (k for k in (text.find(delim, i), text.find(end, i)) if k >= 0), default=len(text)
+            )
             value, i = text[i:j].strip(), j
         fields.append(value)
         if len(fields) == 1 and value:
@@ -133,8 +154,9 @@ def import_options(path: Path, unit: str | None, heal: bool) -> tuple[dict, str]
         return {**options, "Geometry.OCCScaling": UNITS[unit]}, unit
     declared = step_unit(path) if fmt == "step" else iges_unit(path)
     if unit is not None and declared is not None and unit != declared:
-        raise CadError(f"{path}: unit={unit!r} given but the {fmt.upper()} header declares "
-                       f"{declared!r}")
+        raise CadError(
+            f"{path}: unit={unit!r} given but the {fmt.upper()} header declares {declared!r}"
+        )
     return {**options, "Geometry.OCCTargetUnit": "M"}, declared or unit or "file header"
 
 
@@ -198,8 +220,10 @@ def import_cad(path: Path, heal: bool) -> list[tuple[int, str]]:
         gmsh.model.occ.synchronize()
     solids = [(t, gmsh.model.getEntityName(3, t)) for _, t in gmsh.model.getEntities(3)]
     if not solids:
-        raise CadError(f"{path}: no solid found (only {len(gmsh.model.getEntities(2))} faces); "
-                       "the file must hold closed solids")
+        raise CadError(
+            f"{path}: no solid found (only {len(gmsh.model.getEntities(2))} faces); "
+            "the file must hold closed solids"
+        )
     if len(solids) > 1:
         solids = _fragment(path, solids)
     return solids
@@ -212,8 +236,10 @@ def _fragment(path: Path, solids: list[tuple[int, str]]) -> list[tuple[int, str]
     for i, piece in enumerate(pieces):
         for _, t in piece:
             if t in owners:
-                raise CadError(f"{path}: solids {owners[t]} and {i} overlap; a part must be made "
-                               "of solids that touch, not intersect")
+                raise CadError(
+                    f"{path}: solids {owners[t]} and {i} overlap; a part must be made "
+                    "of solids that touch, not intersect"
+                )
             owners[t] = i
     return [(t, solids[owners[t]][1]) for t in sorted(owners)]
 
@@ -237,8 +263,10 @@ def volume_groups(solids: list[tuple[int, str]], materials: Mapping | None) -> d
     for key, material in materials.items():
         hits = [i for i, (_, name) in enumerate(solids) if _matches(key, i, name)]
         if not hits:
-            raise CadError(f"materials: {key!r} matches no solid; solids are "
-                           f"{[(i, n) for i, (_, n) in enumerate(solids)]}")
+            raise CadError(
+                f"materials: {key!r} matches no solid; solids are "
+                f"{[(i, n) for i, (_, n) in enumerate(solids)]}"
+            )
         for i in hits:
             if chosen.setdefault(i, material) != material:
                 raise CadError(f"materials: solid {i} gets both {chosen[i]!r} and {material!r}")
@@ -265,8 +293,9 @@ def add_refinement(faces: list[int], refinement: InterfaceRefinement) -> tuple[i
     return distance, threshold
 
 
-def generate(size: float, order: int, refinement: InterfaceRefinement | None,
-             threshold: int | None) -> int:
+def generate(
+    size: float, order: int, refinement: InterfaceRefinement | None, threshold: int | None
+) -> int:
     """Mesh the model with element size `size` (m) and element order `order`; the node count."""
     gmsh.model.mesh.clear()
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)

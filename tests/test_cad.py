@@ -367,6 +367,19 @@ def test_materials_per_solid(cad_dir, tmp_path):
                  materials={7: "steel"})
 
 
+def test_interface_made_of_several_faces(cad_dir, tmp_path):
+    # the two blocks' faces y = 0 share the edge x = 50 mm: one connected interface of two faces
+    res = mesh_cad(cad_dir / "blocks.step", size=4 * MM, out=tmp_path / "m.msh",
+                   interfaces={"p": FacesInPlane((0, 0, 0), (0, 1, 0), TOL),
+                               "q": FacesInPlane((0, 0.01, 0), (0, 1, 0), TOL)})
+    for name, y, n in (("p", 0.0, -1.0), ("q", 0.01, 1.0)):
+        r = res.interfaces[name]
+        assert len(r.faces) == 2
+        assert r.area == pytest.approx(100 * 10 * MM**2, rel=1e-9)
+        np.testing.assert_allclose(r.centroid, (0.05, y, 0.005), atol=1e-12)
+        np.testing.assert_allclose(r.normal, (0, n, 0), atol=1e-9)
+
+
 def test_materials_by_cad_name(cad_dir, tmp_path):
     text = (cad_dir / "blocks.step").read_text()
     for k, name in ((1, "Left block"), (2, "Right block")):
