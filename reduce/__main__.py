@@ -1,0 +1,5 @@
+import sys
+
+from reduce.cli import main
+
+sys.exit(main())

@@ -1,0 +1,51 @@
+"""Small helpers between NumPy blocks of owned rows and PETSc objects (collective).
+
+A "block" is a NumPy array (n_owned, k): the rows of k global vectors that this rank
+owns, in PETSc's local order.  Reduced quantities (Gram matrices) are summed over
+ranks, so every rank holds the same numbers (anchors rule 7).
+"""
+
+from __future__ import annotations
+
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import numpy as np
+
+
+def dense(A: PETSc.Mat, X: np.ndarray) -> PETSc.Mat:
+    """A dense PETSc matrix, row-distributed like ``A``, holding the block X."""
+    n_local, n_global = A.getSizes()[0]
+    D = PETSc.Mat().createDense(((n_local, n_global), (PETSc.DECIDE, X.shape[1])),
+                                comm=A.getComm())
+    D.setUp()
+    D.getDenseArray(readonly=False)[:] = X
+    D.assemble()
+    return D
+
+
+def to_block(D: PETSc.Mat) -> np.ndarray:
+    """Copy of the owned rows of a dense PETSc matrix."""
+    return np.array(D.getDenseArray(), copy=True)
+
+
+def apply(A: PETSc.Mat, X: np.ndarray) -> np.ndarray:
+    """The block A X (one MatMatMult)."""
+    D = dense(A, X)
+    AD = A.matMult(D)
+    out = to_block(AD)
+    D.destroy()
+    AD.destroy()
+    return out
+
+
+def gram(comm: MPI.Comm, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Xᵀ Y summed over ranks."""
+    return comm.allreduce(X.T @ Y, op=MPI.SUM)
+
+
+def vec_from(A: PETSc.Mat, x: np.ndarray) -> PETSc.Vec:
+    """A PETSc vector laid out like A's rows holding the owned values x."""
+    v = A.createVecLeft()
+    v.setArray(np.ascontiguousarray(x, dtype=PETSc.ScalarType))
+    return v

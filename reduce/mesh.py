@@ -1,0 +1,93 @@
+"""The component mesh: a DOLFINx mesh with its physical groups.
+
+:func:`read_mesh` reads a gmsh ``.msh`` file (physical groups become cell and facet
+tags, names are kept); :func:`from_tags` wraps a mesh built in memory (tests,
+scripts).  Coordinates are scaled to metres on load.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+from mpi4py import MPI
+
+import dolfinx
+import dolfinx.io.gmsh
+import numpy as np
+
+from reduce.errors import MeshError
+
+
+@dataclass(frozen=True)
+class ComponentMesh:
+    """A mesh with volume (cell) and facet physical groups.
+
+    Attributes:
+        mesh: the DOLFINx mesh (coordinates in metres).
+        cell_tags: MeshTags of the volume groups.
+        facet_tags: MeshTags of the facet groups (may be None).
+        groups: physical group name -> (dim, tag).
+        source: provenance (file, sha256, ...).
+    """
+
+    mesh: dolfinx.mesh.Mesh
+    cell_tags: dolfinx.mesh.MeshTags
+    facet_tags: dolfinx.mesh.MeshTags | None
+    groups: dict[str, tuple[int, int]] = field(default_factory=dict)
+    source: dict = field(default_factory=dict)
+
+    def tag_of(self, group: str | int, dim: int) -> int:
+        """Tag of a physical group given by name or tag; MeshError if it does not exist."""
+        kind = "volume" if dim == 3 else "facet"
+        if isinstance(group, str):
+            if group not in self.groups or self.groups[group][0] != dim:
+                names = sorted(n for n, (d, _) in self.groups.items() if d == dim)
+                raise MeshError(f"no {kind} physical group named {group!r} in the mesh; "
+                                f"{kind} groups: {names}")
+            return self.groups[group][1]
+        tags = self.cell_tags if dim == 3 else self.facet_tags
+        present = set() if tags is None else set(np.unique(tags.values).tolist())
+        present = set().union(*self.mesh.comm.allgather(present))
+        if group not in present:
+            raise MeshError(f"no {kind} physical group with tag {group} in the mesh; "
+                            f"{kind} tags: {sorted(present)}")
+        return int(group)
+
+
+def read_mesh(path: Path, comm: MPI.Comm = MPI.COMM_WORLD, scale: float = 1.0) -> ComponentMesh:
+    """Read a gmsh ``.msh`` file with physical groups (partitioned over ``comm``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MeshError(f"mesh file {path} does not exist")
+    if path.suffix != ".msh":
+        raise MeshError(f"mesh file {path} is not a gmsh .msh file")
+    try:
+        data = dolfinx.io.gmsh.read_from_msh(str(path), comm, rank=0, gdim=3)
+    except Exception as exc:  # gmsh raises bare Exceptions on unreadable files
+        raise MeshError(f"cannot read mesh file {path}: {exc}") from None
+    if data.cell_tags is None:
+        raise MeshError(f"mesh file {path} has no volume physical groups")
+    mesh = data.mesh
+    if mesh.topology.dim != 3:
+        raise MeshError(f"mesh file {path} is not a 3-D solid mesh")
+    mesh.geometry.x[:] *= scale
+    sha = hashlib.sha256(path.read_bytes()).hexdigest() if comm.rank == 0 else None
+    groups = {name: (int(d), int(t)) for name, (d, t) in data.physical_groups.items()}
+    return ComponentMesh(mesh, data.cell_tags, data.facet_tags, groups,
+                         {"file": str(path), "sha256": comm.bcast(sha, root=0),
+                          "length_scale_m": scale})
+
+
+def from_tags(mesh: dolfinx.mesh.Mesh, cell_tags, facet_tags=None, groups=None,
+              source=None) -> ComponentMesh:
+    """Wrap an in-memory mesh and its tags (coordinates already in metres)."""
+    return ComponentMesh(mesh, cell_tags, facet_tags, dict(groups or {}),
+                         dict(source or {"file": None}))
+
+
+def cell_type_name(mesh: dolfinx.mesh.Mesh) -> str:
+    """'tetrahedron' or 'hexahedron' (the element family follows the mesh)."""
+    return mesh.topology.cell_type.name

@@ -1,0 +1,69 @@
+"""The 12 constraint modes V (Sect. 2.1.2), columns in the order of Eq. (3).
+
+Each interface is rigidly attached to its boundary node: on every DOF of its facets
+u_i = u_b + φ_b × (r_i − r_b) (exact for Lagrange elements, whose DOFs are point
+values).  Column j of V is the static response to a unit value of μ̄_j with all other
+boundary coordinates zero.  All 12 right-hand sides are solved as one block with
+the clamped factorisation (MatMatSolve).
+
+:func:`solve_dirichlet` is the reusable step: "these displacements on the interface
+DOFs (zero = clamped), K u = 0 elsewhere".
+"""
+
+from __future__ import annotations
+
+from petsc4py import PETSc
+
+import numpy as np
+
+from reduce import linalg
+from reduce.operators import rigid_body_modes
+from reduce.problem import Problem
+
+
+def rigid_interface_values(problem: Problem, side: str) -> np.ndarray:
+    """Block (n_owned, 6): the rigid motions of interface ``side`` about its node.
+
+    Columns: u_X, u_Y, u_Z, φ_X, φ_Y, φ_Z of the boundary node (local frame); rows
+    outside the interface are zero.
+    """
+    d = problem.dofs[side]
+    rel = d.points - problem.interfaces[side].node
+    G = np.zeros((problem.n_owned, 6))
+    G[d.dofs] = rigid_body_modes(rel).reshape(-1, 6)
+    return G
+
+
+def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray) -> np.ndarray:
+    """Static responses to prescribed interface displacements (one block solve).
+
+    Args:
+        problem: the FE model.
+        ksp: the factorisation of ``problem.K_clamped``.
+        values: block (n_owned, k) of prescribed displacements; only its rows on the
+            interface DOFs of both sides are used (zeros there = clamped).
+
+    Returns:
+        Block (n_owned, k): K u = 0 on the free DOFs, u = values on the interfaces.
+    """
+    fixed = problem.clamped_dofs
+    G = np.zeros_like(values)
+    G[fixed] = values[fixed]
+    B = -linalg.apply(problem.K, G)
+    B[fixed] = G[fixed]
+    Bm = linalg.dense(problem.K, B)
+    X = linalg.to_block(_block_solve(ksp, Bm))
+    Bm.destroy()
+    return X
+
+
+def _block_solve(ksp: PETSc.KSP, B: PETSc.Mat) -> PETSc.Mat:
+    X = B.duplicate()
+    ksp.matSolve(B, X)
+    return X
+
+
+def constraint_modes(problem: Problem, ksp: PETSc.KSP) -> np.ndarray:
+    """V as a block (n_owned, 12), columns (u^p, φ^p, u^q, φ^q) of Eq. (3)."""
+    G = np.hstack([rigid_interface_values(problem, "p"), rigid_interface_values(problem, "q")])
+    return solve_dirichlet(problem, ksp, G)

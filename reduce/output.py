@@ -1,0 +1,87 @@
+"""Writing a reduction: the superelement file and the ParaView mode shapes.
+
+The superelement file goes through the project contract
+(:func:`dynamics.superelement_file.write`, atomic), from rank 0 only; every rank
+holds the same reduced numbers.  Mode shapes are written as ADIOS2/VTX (``.bp``,
+ParaView's ADIOS2VTXReader) on the mesh in global coordinates, one named vector
+field per mode, components rotated back to the global frame.
+"""
+
+from __future__ import annotations
+
+import platform
+from pathlib import Path
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+from mpi4py import MPI
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+import dolfinx
+import dolfinx.io
+import numpy as np
+
+from dynamics.superelement_file import SuperelementData, write
+from reduce.errors import ReduceError
+from reduce.problem import Problem
+
+
+def software_versions() -> dict:
+    """Versions of the numerical software used (for the provenance)."""
+    return {"dolfinx": dolfinx.__version__,
+            "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion()),
+            "slepc": ".".join(str(v) for v in SLEPc.Sys.getVersion()),
+            "numpy": np.__version__, "python": platform.python_version(),
+            "mpi_size": MPI.COMM_WORLD.size}
+
+
+def write_superelement(comm: MPI.Comm, path: Path, data: SuperelementData) -> Path:
+    """Write on rank 0 (atomic); all ranks return once the file exists."""
+    error = None
+    if comm.rank == 0:
+        try:
+            write(path, data)
+        except OSError as exc:
+            error = f"cannot write the superelement file {path}: {exc.strerror or exc}"
+    error = comm.bcast(error, root=0)
+    if error:
+        raise ReduceError(error)
+    return Path(path)
+
+
+def write_modes(problem: Problem, basis: np.ndarray, names: list[str], path: Path) -> Path:
+    """All modes as named vector fields on the mesh (VTX), in global coordinates.
+
+    The mesh coordinates are moved back to the global frame for the file and then
+    restored to the local frame.
+    """
+    mesh, V = problem.cmesh.mesh, problem.V
+    local_x = mesh.geometry.x.copy()
+    mesh.geometry.x[:] = problem.r_p + local_x @ problem.R0.T
+    try:
+        functions = []
+        for j, name in enumerate(names):
+            f = dolfinx.fem.Function(V, name=_field_name(name))
+            owned = basis[:, j].reshape(-1, 3) @ problem.R0.T
+            f.x.array[: problem.n_owned] = owned.ravel()
+            f.x.scatter_forward()
+            functions.append(f)
+        path = Path(path)
+        _mkdir(problem.comm, path.parent)
+        with dolfinx.io.VTXWriter(problem.comm, str(path), functions, engine="BP4") as vtx:
+            vtx.write(0.0)
+    finally:
+        mesh.geometry.x[:] = local_x
+    return path
+
+
+def _mkdir(comm: MPI.Comm, folder: Path) -> None:
+    """Create ``folder`` on rank 0, then synchronise."""
+    if comm.rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+    comm.barrier()
+
+
+def _field_name(name: str) -> str:
+    """A ParaView-friendly array name ("u_X^p" -> "u_X_p")."""
+    return name.replace("^", "_")

@@ -1,0 +1,134 @@
+"""The linear FE model of the component in the local frame, ready for reduction.
+
+:func:`build_problem` locates the interfaces, fixes the boundary nodes and the
+local frame (Sect. 2.1.1), moves the mesh coordinates to the local frame (origin at
+p, axes ēX, ēY, ēZ; so every displacement component below is a local one), and
+assembles K̄_FEM and M̄_FEM, unconstrained and with both interfaces clamped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+from petsc4py import PETSc
+
+import dolfinx
+import numpy as np
+
+from reduce import operators
+from reduce.errors import InterfaceError
+from reduce.frame import local_frame
+from reduce.interfaces import Interface, check_separate, locate_interface
+from reduce.mesh import ComponentMesh
+from reduce.spec import Spec
+
+
+@dataclass(frozen=True)
+class InterfaceDofs:
+    """The displacement DOFs of one interface.
+
+    Attributes:
+        blocks: local node (DOF-block) indices on the interface, owned and ghost.
+        owned: the owned ones among ``blocks``.
+        points: local-frame coordinates of the owned nodes [m].
+    """
+
+    blocks: np.ndarray
+    owned: np.ndarray
+    points: np.ndarray
+
+    @property
+    def dofs(self) -> np.ndarray:
+        """Owned local DOF indices (3 per node, components X, Y, Z)."""
+        return (3 * self.owned[:, None] + np.arange(3)).ravel()
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Everything the mode computations need; displacements in local components.
+
+    Attributes:
+        cmesh: the component mesh (coordinates now in the local frame).
+        V: the vector Lagrange space.
+        K, M: unconstrained K̄_FEM and M̄_FEM.
+        K_clamped, M_clamped: both interfaces clamped (diagonal 1 and 0 on their rows).
+        interfaces: side -> Interface (local frame).
+        dofs: side -> InterfaceDofs.
+        l0, R0, r_p, r_q: reference length, initial orientation, boundary nodes (global).
+        coefficients: material fields, volume and mass.
+    """
+
+    cmesh: ComponentMesh
+    V: dolfinx.fem.FunctionSpace
+    K: PETSc.Mat
+    M: PETSc.Mat
+    K_clamped: PETSc.Mat
+    M_clamped: PETSc.Mat
+    interfaces: dict[str, Interface]
+    dofs: dict[str, InterfaceDofs]
+    l0: float
+    R0: np.ndarray
+    r_p: np.ndarray
+    r_q: np.ndarray
+    coefficients: operators.Coefficients
+
+    @property
+    def comm(self):
+        """The mesh communicator."""
+        return self.cmesh.mesh.comm
+
+    @property
+    def n_owned(self) -> int:
+        """Number of displacement DOFs owned by this rank."""
+        return self.V.dofmap.index_map.size_local * 3
+
+    @property
+    def n_dofs(self) -> int:
+        """Global number of displacement DOFs."""
+        return self.V.dofmap.index_map.size_global * 3
+
+    @property
+    def clamped_dofs(self) -> np.ndarray:
+        """Owned DOFs of both interfaces."""
+        return np.concatenate([self.dofs["p"].dofs, self.dofs["q"].dofs])
+
+    def destroy(self) -> None:
+        """Free the PETSc matrices."""
+        for A in (self.K, self.M, self.K_clamped, self.M_clamped):
+            A.destroy()
+
+
+def build_problem(cmesh: ComponentMesh, spec: Spec) -> Problem:
+    """Interfaces, frame, local coordinates, function space and K, M (collective)."""
+    scale = spec.mesh.scale
+    ifaces = {s: locate_interface(cmesh, spec.interfaces[s], s, scale) for s in ("p", "q")}
+    check_separate(cmesh.mesh, ifaces["p"], ifaces["q"])
+    for side, iface in ifaces.items():
+        if spec.interfaces[side].warping and not iface.planar:
+            raise InterfaceError(
+                f"interface {side} is not planar (flatness {iface.flatness:.2e} of its "
+                f"diameter) but warping = true: warping modes need a planar interface")
+    r_p, r_q = ifaces["p"].node, ifaces["q"].node
+    y_axis = None if spec.frame.y_axis is None else np.asarray(spec.frame.y_axis)
+    l0, R0 = local_frame(r_p, r_q, y_axis)
+    mesh = cmesh.mesh
+    mesh.geometry.x[:] = (mesh.geometry.x - r_p) @ R0
+    local = {s: i.to_local(r_p, R0) for s, i in ifaces.items()}
+    coeffs = operators.material_fields(cmesh, spec.materials)
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", spec.mesh.degree, (3,)))
+    dofs = {s: _interface_dofs(V, i.facets) for s, i in local.items()}
+    bc = operators.clamp_bc(V, np.concatenate([dofs["p"].blocks, dofs["q"].blocks]))
+    a, m = operators.stiffness_form(V, coeffs), operators.mass_form(V, coeffs)
+    return Problem(cmesh=cmesh, V=V, K=operators.assemble(a), M=operators.assemble(m),
+                   K_clamped=operators.assemble(a, [bc], 1.0),
+                   M_clamped=operators.assemble(m, [bc], 0.0),
+                   interfaces=local, dofs=dofs, l0=l0, R0=R0, r_p=np.asarray(r_p),
+                   r_q=np.asarray(r_q), coefficients=coeffs)
+
+
+def _interface_dofs(V: dolfinx.fem.FunctionSpace, facets: np.ndarray) -> InterfaceDofs:
+    blocks = dolfinx.fem.locate_dofs_topological(V, 2, facets)
+    owned = blocks[blocks < V.dofmap.index_map.size_local]
+    points = V.tabulate_dof_coordinates()[owned]
+    return InterfaceDofs(blocks=blocks, owned=owned, points=points)

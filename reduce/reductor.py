@@ -1,0 +1,261 @@
+"""The reduction pipeline: modes → projection → checks → superelement file.
+
+basis [V W_d W_f] (Eqs. 1, 2, 5) → K̂ = [V W]ᵀ K [V W], M̄ = [V W]ᵀ M [V W] (Eq. 11)
+→ S̄ = [V_e W]ᵀ K [V_e W] (Eq. 8, V_e = V[:, (6, 9, 4, 10, 5, 11)], Eq. 6b) and
+S = [A 0; 0 I]ᵀ S̄ [A 0; 0 I] (Eqs. 18b, 20).  One MUMPS factorisation of the
+clamped stiffness serves all stages; the count is checked.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mpi4py import MPI
+
+import numpy as np
+
+from dynamics.superelement_file import MU_E_INDEX, MU_NAMES, SuperelementData
+from reduce import checks, linalg, output, solvers
+from reduce.errors import ReduceError, SpecError
+from reduce.mesh import ComponentMesh, cell_type_name, read_mesh
+from reduce.modes.constraint import constraint_modes
+from reduce.modes.normal import normal_modes
+from reduce.modes.warping import interface_trace, warping_mode
+from reduce.problem import Problem, build_problem
+from reduce.spec import Spec, load_spec, spec_from_dict
+
+logger = logging.getLogger(__name__)
+
+#: progress(stage, seconds) is called on every rank after each stage.
+Progress = Callable[[str, float], None]
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """The result of :func:`reduce_component`.
+
+    Attributes:
+        data: what the superelement file holds (S̄, M̄, frame, traces, provenance).
+        K_hat: [V W]ᵀ K [V W], order (μ̄, η̄), including the rigid-body null space.
+        checks: check name -> number (rigid-body reproduction, independence, ...).
+        timings: stage -> wall time [s].
+        output: path of the superelement file (None if not written).
+        modes_file: path of the mode-shape file (None if not written).
+        n_dofs: number of displacement DOFs of the FE model.
+    """
+
+    data: SuperelementData
+    K_hat: np.ndarray
+    checks: dict
+    timings: dict
+    output: Path | None
+    modes_file: Path | None
+    n_dofs: int
+    basis: np.ndarray | None = field(default=None, repr=False)
+    points: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def S_bar(self) -> np.ndarray:
+        """S̄ of Eq. (8)."""
+        return self.data.S_bar
+
+    @property
+    def M_bar(self) -> np.ndarray:
+        """M̄ of Eq. (11)."""
+        return self.data.M_bar
+
+    @property
+    def S(self) -> np.ndarray:
+        """S of Eq. (20)."""
+        return self.data.S
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Fixed-interface normal-mode frequencies [Hz]."""
+        return self.data.normal_frequencies_hz
+
+
+class _Stages:
+    """Wall-clock timings of the stages, reported through ``progress``."""
+
+    def __init__(self, comm: MPI.Comm, progress: Progress | None):
+        self.comm, self.progress, self.timings = comm, progress, {}
+        self._t = time.perf_counter()
+
+    def done(self, name: str) -> None:
+        now = time.perf_counter()
+        seconds = self.comm.bcast(now - self._t, root=0)
+        self.timings[name] = seconds
+        self._t = now
+        logger.info("%s: %.2f s", name, seconds)
+        if self.progress is not None:
+            self.progress(name, seconds)
+
+
+def _as_spec(spec: Spec | dict | str | Path) -> Spec:
+    if isinstance(spec, Spec):
+        return spec
+    if isinstance(spec, dict):
+        return spec_from_dict(spec)
+    return load_spec(spec)
+
+
+def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | None = None,
+                     comm: MPI.Comm = MPI.COMM_WORLD, progress: Progress | None = None,
+                     write: bool = True, keep_basis: bool = False) -> Reduction:
+    """Reduce a solid component to a two-node superelement (collective).
+
+    Args:
+        spec: a Spec, a dict with the TOML structure, or a TOML file path.
+        mesh: an in-memory mesh instead of ``spec.mesh.file``.
+        comm: communicator for reading the mesh file.
+        progress: called with (stage, seconds) after every stage.
+        write: write ``spec.output.file`` (and the mode shapes if asked for).
+        keep_basis: keep the owned rows of [V W] and the local-frame coordinates of
+            their nodes in the result (for post-processing and tests).
+    """
+    spec = _as_spec(spec)
+    stages = _Stages(comm if mesh is None else mesh.mesh.comm, progress)
+    solvers.start_logging()
+    if mesh is None:
+        if spec.mesh.file is None:
+            raise SpecError("spec: mesh.file is required")
+        mesh = read_mesh(spec.mesh.file, comm, spec.mesh.scale)
+    stages.done("mesh")
+    problem = build_problem(mesh, spec)
+    stages.done("assembly")
+    try:
+        return _reduce(problem, spec, stages, write, keep_basis)
+    finally:
+        problem.destroy()
+
+
+def _reduce(problem: Problem, spec: Spec, stages: _Stages, write: bool,
+            keep_basis: bool) -> Reduction:
+    count0 = solvers.factorization_count()
+    ksp = solvers.make_cholesky_ksp(problem.K_clamped, blr=spec.solver.blr,
+                                    blr_tolerance=spec.solver.blr_tolerance)
+    stages.done("factorization")
+    try:
+        basis, names, kinds, extra = _modes(problem, spec, ksp, stages)
+    finally:
+        ksp.destroy()
+    factorizations = problem.comm.allreduce(solvers.factorization_count() - count0,
+                                            op=MPI.MAX)
+    K_hat, M_bar, S_bar, found = _project(problem, basis, names)
+    stages.done("projection")
+    found |= {"factorizations": int(factorizations)} | extra["checks"]
+    if factorizations != 1:
+        raise ReduceError(f"expected one factorisation of the clamped stiffness, PETSc "
+                          f"counted {factorizations}")
+    data = _data(problem, spec, S_bar, M_bar, names[12:], kinds, extra, stages.timings, found)
+    out, modes_file = None, None
+    if write:
+        out = output.write_superelement(problem.comm, spec.output.file, data)
+        if spec.output.modes_file is not None:
+            modes_file = output.write_modes(problem, basis, names, spec.output.modes_file)
+        stages.done("output")
+    return Reduction(data=data, K_hat=K_hat, checks=found, timings=dict(stages.timings),
+                     output=out, modes_file=modes_file, n_dofs=problem.n_dofs,
+                     basis=basis if keep_basis else None,
+                     points=_owned_points(problem) if keep_basis else None)
+
+
+def _owned_points(problem: Problem) -> np.ndarray:
+    """Local-frame coordinates of the owned nodes (one row per DOF block)."""
+    return problem.V.tabulate_dof_coordinates()[: problem.V.dofmap.index_map.size_local]
+
+
+def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages):
+    """Constraint, warping and normal modes: basis block, names, kinds, extra info."""
+    V = constraint_modes(problem, ksp)
+    stages.done("constraint_modes")
+    columns, names, kinds = [V], list(MU_NAMES), []
+    traces, warping_info = {}, {}
+    for side in ("p", "q"):
+        ispec = spec.interfaces[side]
+        if not ispec.warping:
+            continue
+        w = warping_mode(problem, ksp, V, side, rtol=spec.solver.warping_rtol,
+                         max_it=spec.solver.warping_max_it)
+        name = f"warping_{side}"
+        columns.append(w.mode[:, None])
+        names.append(name)
+        kinds.append(f"deformable_{side}")
+        traces[name] = interface_trace(problem, side, w.mode, ispec.identifier)
+        warping_info[name] = {"cg_iterations": w.iterations, "solves": w.solves,
+                              "relative_residual": w.residual}
+    if warping_info:
+        stages.done("warping_modes")
+    freqs = np.zeros(0)
+    mass_error = 0.0
+    if spec.modes.normal:
+        nm = normal_modes(problem, ksp, spec.modes.normal, tol=spec.solver.eigen_tolerance)
+        columns.append(nm.modes)
+        names += [f"normal_{i + 1}" for i in range(spec.modes.normal)]
+        kinds += ["normal"] * spec.modes.normal
+        freqs = nm.frequencies_hz
+        mass_error = checks.mass_orthonormality(problem, nm.modes)
+        stages.done("normal_modes")
+    extra = {"traces": traces, "warping": warping_info, "frequencies": freqs,
+             "checks": {"normal_mode_mass_orthonormality": mass_error}}
+    return np.hstack(columns), names, kinds, extra
+
+
+def _project(problem: Problem, basis: np.ndarray, names: list[str]):
+    """K̂, M̄ (Eq. 11) and S̄ (Eq. 8), symmetrised, with the checks of Sects. 2.2, 2.3."""
+    comm = problem.comm
+    K_hat = linalg.gram(comm, basis, linalg.apply(problem.K, basis))
+    M_bar = linalg.gram(comm, basis, linalg.apply(problem.M, basis))
+    found = {"K_asymmetry": checks.asymmetry(K_hat), "M_asymmetry": checks.asymmetry(M_bar)}
+    K_hat, M_bar = 0.5 * (K_hat + K_hat.T), 0.5 * (M_bar + M_bar.T)
+    idx = list(MU_E_INDEX) + list(range(12, basis.shape[1]))
+    S_bar = K_hat[np.ix_(idx, idx)]
+    found["M_bar_min_scaled_eigenvalue"] = checks.check_independent(
+        M_bar, names, "mass matrix M̄ of [V W] (Eq. 11)")
+    found["S_bar_min_scaled_eigenvalue"] = checks.check_independent(
+        S_bar, [names[i] for i in idx], "stiffness matrix S̄ of [V_e W] (Eq. 8)")
+    found |= checks.rigid_motion_errors(problem, basis[:, :12], K_hat)
+    translation = np.zeros(basis.shape[1])
+    translation[[0, 6]] = 1.0
+    found["rigid_mass"] = float(translation @ M_bar @ translation)
+    found["fe_mass"] = problem.coefficients.mass
+    return K_hat, M_bar, S_bar, found
+
+
+def _data(problem: Problem, spec: Spec, S_bar, M_bar, eta_names, kinds, extra, timings,
+          found) -> SuperelementData:
+    return SuperelementData(
+        l0=problem.l0, r_p=problem.r_p, r_q=problem.r_q, R0=problem.R0, S_bar=S_bar,
+        M_bar=M_bar, eta_names=tuple(eta_names), eta_kinds=tuple(kinds),
+        traces=extra["traces"], normal_frequencies_hz=extra["frequencies"],
+        provenance=_provenance(problem, spec, extra, found), timings=dict(timings))
+
+
+def _provenance(problem: Problem, spec: Spec, extra: dict, found: dict) -> dict:
+    mesh = problem.cmesh.mesh
+    ifaces = {}
+    for side, i in problem.interfaces.items():
+        ifaces[side] = {"area_m2": i.area, "flatness": i.flatness,
+                        "n_nodes": int(problem.comm.allreduce(len(problem.dofs[side].owned))),
+                        "outward_normal_local": i.normal.tolist(),
+                        "node_global": (problem.r_p + problem.R0 @ i.node).tolist()}
+    return {
+        "spec": spec.text, "mesh": problem.cmesh.source,
+        "element": f"{spec.mesh.element} {cell_type_name(mesh)}",
+        "n_dofs": problem.n_dofs, "n_cells": mesh.topology.index_map(3).size_global,
+        "materials": [{"group": m.group, "E": m.E, "nu": m.nu, "rho": m.rho}
+                      for m in spec.materials],
+        "frame_y_axis": "user" if spec.frame.y_axis is not None else
+        "SPACAR rule: global axis of the smallest |component| of eX, orthogonalised",
+        "interfaces": ifaces, "warping": extra["warping"],
+        "warping_sign": "W_d = rigid torsion - free-normal torsion, unit rotation about the "
+                        "outward normal (Eq. 4)",
+        "solver": {"blr": spec.solver.blr, "blr_tolerance": spec.solver.blr_tolerance,
+                   "eigen_tolerance": spec.solver.eigen_tolerance},
+        "software": output.software_versions(), "checks": found,
+    }

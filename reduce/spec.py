@@ -1,0 +1,347 @@
+"""The component spec: a validated, frozen description of one reduction.
+
+A spec is read from a TOML file (:func:`load_spec`) or built from a dict
+(:func:`spec_from_dict`).  Every key has a documented default (``docs/reduce.md``);
+unknown keys, missing required keys and nonsense values raise :class:`SpecError`
+naming the offending item.  Lengths in the spec are in ``mesh.length_unit``; the
+material constants are SI (Pa, kg/m³).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from reduce.errors import SpecError
+
+#: Length units accepted by ``mesh.length_unit`` and their size in metres.
+LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6}
+#: Element families accepted by ``mesh.element`` (tet or hex follows the mesh).
+ELEMENTS = {"P1": 1, "P2": 2}
+
+
+@dataclass(frozen=True)
+class PlaneSpec:
+    """An interface given as the boundary facets on a plane (spec length unit)."""
+
+    point: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    tol: float = 1e-6
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """``[mesh]``: where the mesh comes from and how it is discretised."""
+
+    file: Path | None = None
+    element: str = "P2"
+    length_unit: str = "m"
+
+    @property
+    def degree(self) -> int:
+        """Polynomial degree of the Lagrange displacement space."""
+        return ELEMENTS[self.element]
+
+    @property
+    def scale(self) -> float:
+        """Size of one mesh length unit in metres."""
+        return LENGTH_UNITS[self.length_unit]
+
+
+@dataclass(frozen=True)
+class MaterialSpec:
+    """``[[material]]``: isotropic linear elastic material of one volume group (SI)."""
+
+    group: str | int
+    E: float
+    nu: float
+    rho: float
+
+
+@dataclass(frozen=True)
+class InterfaceSpec:
+    """``[interface.p]`` / ``[interface.q]``: one interface surface and its boundary node.
+
+    Exactly one of ``group`` (facet physical group name or tag) and ``plane``.
+    ``node`` is the boundary-node position (spec length unit; None = interface
+    centroid, Sect. 2.1.1).  ``warping`` asks for the warping mode W_d of this side
+    (Eq. 4); ``identifier`` overrides the trace fingerprint stored in the file.
+    """
+
+    group: str | int | None = None
+    plane: PlaneSpec | None = None
+    node: tuple[float, float, float] | None = None
+    warping: bool = False
+    identifier: str | None = None
+
+
+@dataclass(frozen=True)
+class FrameSpec:
+    """``[frame]``: ``y_axis`` (global components) or None for the SPACAR default rule."""
+
+    y_axis: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class ModesSpec:
+    """``[modes]``: number of fixed-interface normal modes W_f (Sect. 2.1.4)."""
+
+    normal: int = 0
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """``[output]``: superelement file and (optional) ParaView mode-shape file."""
+
+    file: Path = Path("superelement.h5")
+    modes_file: Path | None = None
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    """``[solver]``: MUMPS and iteration settings.
+
+    ``blr``/``blr_tolerance``: MUMPS block low-rank factorisation (ICNTL(35), CNTL(7)).
+    ``eigen_tolerance``: SLEPc tolerance and bound on each pair's relative error.
+    ``warping_rtol``/``warping_max_it``: CG on the interface-normal Schur complement.
+    """
+
+    blr: bool = False
+    blr_tolerance: float = 1e-8
+    eigen_tolerance: float = 1e-10
+    warping_rtol: float = 1e-11
+    warping_max_it: int = 5000
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A validated component spec; paths are absolute (resolved against the spec file)."""
+
+    mesh: MeshSpec
+    materials: tuple[MaterialSpec, ...]
+    interfaces: dict[str, InterfaceSpec]
+    frame: FrameSpec = field(default_factory=FrameSpec)
+    modes: ModesSpec = field(default_factory=ModesSpec)
+    output: OutputSpec = field(default_factory=OutputSpec)
+    solver: SolverSpec = field(default_factory=SolverSpec)
+    text: str = ""
+
+
+# --------------------------------------------------------------------------- parsing
+_SECTIONS = {"mesh", "material", "interface", "frame", "modes", "output", "solver"}
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate a TOML spec file; relative paths are relative to its folder."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot read the spec file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{path}: not valid TOML ({exc})") from None
+    return spec_from_dict(data, base_dir=path.resolve().parent, text=text)
+
+
+def spec_from_dict(data: dict, base_dir: str | Path = ".", text: str = "") -> Spec:
+    """Validate a spec given as nested dicts (the TOML structure)."""
+    base = Path(base_dir)
+    _no_unknown(data, _SECTIONS, "spec")
+    if "mesh" not in data:
+        raise SpecError("spec: the [mesh] section is required")
+    if "interface" not in data:
+        raise SpecError("spec: [interface.p] and [interface.q] are required")
+    if not isinstance(data.get("material", []), list) or not data.get("material"):
+        raise SpecError("spec: at least one [[material]] is required")
+    ifaces = _table(data["interface"], "interface")
+    _no_unknown(ifaces, {"p", "q"}, "interface")
+    for side in ("p", "q"):
+        if side not in ifaces:
+            raise SpecError(f"spec: [interface.{side}] is required")
+    return Spec(
+        mesh=_mesh(_table(data["mesh"], "mesh"), base),
+        materials=tuple(_material(m, i) for i, m in enumerate(data["material"])),
+        interfaces={s: _interface(_table(ifaces[s], f"interface.{s}"), s) for s in ("p", "q")},
+        frame=_frame(_table(data.get("frame", {}), "frame")),
+        modes=_modes(_table(data.get("modes", {}), "modes")),
+        output=_output(_table(data.get("output", {}), "output"), base),
+        solver=_solver(_table(data.get("solver", {}), "solver")),
+        text=text,
+    )
+
+
+def _table(value, where: str) -> dict:
+    if not isinstance(value, dict):
+        raise SpecError(f"spec: [{where}] must be a table, got {type(value).__name__}")
+    return value
+
+
+def _no_unknown(table: dict, allowed: set[str], where: str) -> None:
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise SpecError(f"spec: unknown key(s) {unknown} in [{where}]; allowed: {sorted(allowed)}")
+
+
+def _number(table: dict, key: str, where: str, default=None, *, positive=False) -> float:
+    value = table.get(key, default)
+    if value is None:
+        raise SpecError(f"spec: {where}.{key} is required")
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise SpecError(f"spec: {where}.{key} must be a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise SpecError(f"spec: {where}.{key} must be positive, got {value!r}")
+    return float(value)
+
+
+def _vector(value, where: str, *, unit=False) -> tuple[float, float, float]:
+    ok = isinstance(value, list | tuple) and len(value) == 3 and all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        for v in value)
+    if not ok:
+        raise SpecError(f"spec: {where} must be a list of 3 numbers, got {value!r}")
+    if unit and math.hypot(*value) == 0.0:
+        raise SpecError(f"spec: {where} must not be the zero vector")
+    return tuple(float(v) for v in value)
+
+
+def _group(value, where: str) -> str | int:
+    if isinstance(value, bool) or not isinstance(value, str | int) or value == "":
+        raise SpecError(f"spec: {where}.group must be a physical group name or tag, "
+                        f"got {value!r}")
+    return value
+
+
+def _mesh(t: dict, base: Path) -> MeshSpec:
+    _no_unknown(t, {"file", "element", "length_unit"}, "mesh")
+    if "file" in t and (not isinstance(t["file"], str) or not t["file"]):
+        raise SpecError(f"spec: mesh.file must be a path, got {t['file']!r}")
+    element = t.get("element", "P2")
+    if element not in ELEMENTS:
+        raise SpecError(f"spec: mesh.element must be one of {sorted(ELEMENTS)}, got {element!r}")
+    unit = t.get("length_unit", "m")
+    if unit not in LENGTH_UNITS:
+        raise SpecError(
+            f"spec: mesh.length_unit must be one of {sorted(LENGTH_UNITS)}, got {unit!r}")
+    path = (base / t["file"]).resolve() if "file" in t else None
+    return MeshSpec(file=path, element=element, length_unit=unit)
+
+
+def _material(t, i: int) -> MaterialSpec:
+    where = f"material[{i}]"
+    t = _table(t, where)
+    _no_unknown(t, {"group", "E", "nu", "rho"}, where)
+    if "group" not in t:
+        raise SpecError(f"spec: {where}.group is required")
+    nu = _number(t, "nu", where)
+    if not -1.0 < nu < 0.5:
+        raise SpecError(f"spec: {where}.nu must lie in (-1, 0.5), got {nu!r}")
+    return MaterialSpec(group=_group(t["group"], where), E=_number(t, "E", where, positive=True),
+                        nu=nu, rho=_number(t, "rho", where, positive=True))
+
+
+def _plane(t, where: str) -> PlaneSpec:
+    t = _table(t, where)
+    _no_unknown(t, {"point", "normal", "tol"}, where)
+    for key in ("point", "normal"):
+        if key not in t:
+            raise SpecError(f"spec: {where}.{key} is required")
+    return PlaneSpec(point=_vector(t["point"], f"{where}.point"),
+                     normal=_vector(t["normal"], f"{where}.normal", unit=True),
+                     tol=_number(t, "tol", where, 1e-6, positive=True))
+
+
+def _interface(t: dict, side: str) -> InterfaceSpec:
+    where = f"interface.{side}"
+    _no_unknown(t, {"group", "plane", "node", "warping", "identifier"}, where)
+    if ("group" in t) == ("plane" in t):
+        raise SpecError(f"spec: {where} needs exactly one of 'group' and 'plane'")
+    warping = t.get("warping", False)
+    if not isinstance(warping, bool):
+        raise SpecError(f"spec: {where}.warping must be true or false, got {warping!r}")
+    ident = t.get("identifier")
+    if ident is not None and (not isinstance(ident, str) or not ident):
+        raise SpecError(f"spec: {where}.identifier must be a non-empty string")
+    return InterfaceSpec(
+        group=_group(t["group"], where) if "group" in t else None,
+        plane=_plane(t["plane"], f"{where}.plane") if "plane" in t else None,
+        node=_vector(t["node"], f"{where}.node") if "node" in t else None,
+        warping=warping, identifier=ident)
+
+
+def _frame(t: dict) -> FrameSpec:
+    _no_unknown(t, {"y_axis"}, "frame")
+    y = t.get("y_axis")
+    return FrameSpec(y_axis=None if y is None else _vector(y, "frame.y_axis", unit=True))
+
+
+def _modes(t: dict) -> ModesSpec:
+    _no_unknown(t, {"normal"}, "modes")
+    n = t.get("normal", 0)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        raise SpecError(f"spec: modes.normal must be a non-negative integer, got {n!r}")
+    return ModesSpec(normal=n)
+
+
+def _output(t: dict, base: Path) -> OutputSpec:
+    _no_unknown(t, {"file", "modes_file"}, "output")
+    for key in ("file", "modes_file"):
+        if key in t and (not isinstance(t[key], str) or not t[key]):
+            raise SpecError(f"spec: output.{key} must be a path, got {t[key]!r}")
+    out = (base / t.get("file", "superelement.h5")).resolve()
+    modes = (base / t["modes_file"]).resolve() if "modes_file" in t else None
+    return OutputSpec(file=out, modes_file=modes)
+
+
+def _solver(t: dict) -> SolverSpec:
+    _no_unknown(t, {"blr", "blr_tolerance", "eigen_tolerance", "warping_rtol",
+                    "warping_max_it"}, "solver")
+    blr = t.get("blr", False)
+    if not isinstance(blr, bool):
+        raise SpecError(f"spec: solver.blr must be true or false, got {blr!r}")
+    it = t.get("warping_max_it", 5000)
+    if isinstance(it, bool) or not isinstance(it, int) or it < 1:
+        raise SpecError(f"spec: solver.warping_max_it must be a positive integer, got {it!r}")
+    return SolverSpec(
+        blr=blr, blr_tolerance=_number(t, "blr_tolerance", "solver", 1e-8, positive=True),
+        eigen_tolerance=_number(t, "eigen_tolerance", "solver", 1e-10, positive=True),
+        warping_rtol=_number(t, "warping_rtol", "solver", 1e-11, positive=True),
+        warping_max_it=it)
+
+
+#: Reference of every spec key (shown by ``python -m reduce --help``; see docs/reduce.md).
+SPEC_HELP = """\
+spec file keys (TOML; lengths in mesh.length_unit, material constants in SI):
+  [mesh]
+    file          gmsh .msh with physical groups, relative to the spec file (required)
+    element       "P2" (default) or "P1"; tetrahedra or hexahedra follow the mesh
+    length_unit   "m" (default), "cm", "mm" or "um": unit of the mesh and spec lengths
+  [[material]]    one per volume group; every volume needs one
+    group         volume physical group name or tag (required)
+    E, nu, rho    Young's modulus [Pa] > 0, Poisson ratio in (-1, 0.5), density [kg/m^3] > 0
+  [interface.p], [interface.q]   (both required)
+    group         facet physical group name or tag, or instead:
+    plane         {point = [x, y, z], normal = [nx, ny, nz], tol = 1e-6}: boundary facets
+                  within tol of the plane
+    node          boundary node position [x, y, z] (default: the interface centroid)
+    warping       true/false (default false): add the warping mode W_d of this side (Eq. 4);
+                  needs a planar interface
+    identifier    name of the warping trace (default: its content fingerprint)
+  [frame]
+    y_axis        direction of eY (global components); default: the global axis of the
+                  smallest |component| of eX, orthogonalised (SPACAR's rule)
+  [modes]
+    normal        number of fixed-interface normal modes W_f (default 0)
+  [output]
+    file          superelement HDF5 file (default "superelement.h5" next to the spec)
+    modes_file    ParaView mode shapes, ADIOS2/VTX folder "*.bp" (default: none)
+  [solver]
+    blr           MUMPS block low-rank factorisation (default false)
+    blr_tolerance its dropping tolerance CNTL(7) (default 1e-8)
+    eigen_tolerance  SLEPc tolerance of the normal modes (default 1e-10)
+    warping_rtol     CG tolerance of the warping Schur complement (default 1e-11)
+    warping_max_it   CG iteration limit (default 5000)
+"""
