@@ -3,7 +3,7 @@
 A selector is a small frozen description of *which* faces form an interface; it is evaluated on
 the current gmsh model after import and unit conversion, so every coordinate and tolerance is in
 metres. The chosen faces are described by their area, centroid, outward unit normal n̄ (the
-normal of the best-fit plane, the n̄_p / n̄_q of Sect. 2.1.3) and planarity, the largest distance
+normal of the best-fit plane, the n̄_q of Eq. (4), Sect. 2.1.3) and planarity, the largest distance
 of the faces from that plane divided by sqrt(area). A warping mode (Sect. 2.1.3) needs a planar
 interface.
 """
@@ -149,7 +149,7 @@ class InterfaceReport:
         faces: gmsh tags of the chosen CAD faces.
         area: total area in m².
         centroid: area centroid in m.
-        normal: outward unit normal of the best-fit plane (n̄ of Sect. 2.1.3).
+        normal: outward unit normal of the best-fit plane (n̄_p or n̄_q of Eq. (4)).
         planarity: largest distance from the best-fit plane divided by sqrt(area).
         warping: a warping mode was requested for this interface.
         mesh_area: area of the meshed facets (m²), filled in after meshing.
