@@ -70,12 +70,16 @@ def rotate_jacobian(lam, a) -> np.ndarray:
     2 ((λ_v·a) I + λ_v aᵀ − a λ_vᵀ − λ0 ã).  The result is linear in λ.
     """
     lam = _as_lambda(lam)
-    a = np.asarray(a, dtype=float)
-    l0, v = lam[0], lam[1:]
-    out = np.empty((3, 4))
-    out[:, 0] = 2.0 * (l0 * a + np.cross(v, a))
-    out[:, 1:] = 2.0 * ((v @ a) * np.eye(3) + np.outer(v, a) - np.outer(a, v) - l0 * skew(a))
-    return out
+    a0, a1, a2 = np.asarray(a, dtype=float)
+    l0, v0, v1, v2 = lam
+    va = v0 * a0 + v1 * a1 + v2 * a2
+    return 2.0 * np.array([
+        [l0 * a0 + v1 * a2 - v2 * a1, va, v0 * a1 - a0 * v1 + l0 * a2,
+         v0 * a2 - a0 * v2 - l0 * a1],
+        [l0 * a1 + v2 * a0 - v0 * a2, v1 * a0 - a1 * v0 - l0 * a2, va,
+         v1 * a2 - a1 * v2 + l0 * a0],
+        [l0 * a2 + v0 * a1 - v1 * a0, v2 * a0 - a2 * v0 + l0 * a1,
+         v2 * a1 - a2 * v1 - l0 * a0, va]])
 
 
 def rotate_hessian(a) -> np.ndarray:

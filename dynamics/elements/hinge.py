@@ -80,7 +80,7 @@ class Hinge(Element):
         return self.R0[:, 0].copy()
 
     def strains(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
-        return _hinge_map(self._prims.evaluate(x)[0]).value
+        return _hinge_map(self._prims.values(x)).value
 
     def strain_jacobian(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
         return chain(self._prims, _hinge_map, x)[1]

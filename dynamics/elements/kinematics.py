@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynamics.elements.base import NODE_SIZE
-from dynamics.rotations import rotate_hessian, rotate_jacobian, rotation_matrix
+from dynamics.rotations import rotate_hessian
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,9 @@ class BodyVector:
 class DotProducts:
     """A fixed list of dot products u_k·w_k of :class:`Chord` / :class:`BodyVector` s.
 
+    A body vector is evaluated through its constant second derivative H_c = ∂²(Rc)/∂λ²:
+    since R(λ)c is a homogeneous quadratic in λ, ∂(Rc)/∂λ = H_c λ and R(λ)c = ½ (H_c λ) λ.
+
     Args:
         vectors: the distinct vectors used.
         pairs: (i, j) indices into ``vectors`` of every primitive q_k.
@@ -59,59 +62,65 @@ class DotProducts:
         self.vectors = tuple(vectors)
         self.pairs = tuple((int(i), int(j)) for i, j in pairs)
         self.n_x = n_x
-        self._hess = [rotate_hessian(np.asarray(v.c, float)) if isinstance(v, BodyVector)
-                      else None for v in self.vectors]
-        self._chord_jac = []
-        for v in self.vectors:
-            jac = np.zeros((3, n_x))
-            if isinstance(v, Chord):
-                jac[:, NODE_SIZE * v.p:NODE_SIZE * v.p + 3] = -np.eye(3)
-                jac[:, NODE_SIZE * v.q:NODE_SIZE * v.q + 3] = np.eye(3)
-            self._chord_jac.append(jac)
+        self._pi = np.array([i for i, _ in self.pairs], dtype=int)
+        self._pj = np.array([j for _, j in self.pairs], dtype=int)
+        self._body = np.array([k for k, v in enumerate(self.vectors)
+                               if isinstance(v, BodyVector)], dtype=int)
+        self._chord = [k for k, v in enumerate(self.vectors) if isinstance(v, Chord)]
+        body = [self.vectors[k] for k in self._body]
+        self._H = np.array([rotate_hessian(np.asarray(v.c, float)) for v in body])
+        self._lam_index = np.array([np.arange(NODE_SIZE * v.node + 3, NODE_SIZE * v.node + 7)
+                                    for v in body], dtype=int).reshape(len(body), 4)
+        self._jac0 = np.zeros((len(self.vectors), 3, n_x))
+        for k in self._chord:
+            v = self.vectors[k]
+            self._jac0[k, :, NODE_SIZE * v.p:NODE_SIZE * v.p + 3] = -np.eye(3)
+            self._jac0[k, :, NODE_SIZE * v.q:NODE_SIZE * v.q + 3] = np.eye(3)
 
-    def _lam(self, x, node):
-        return x[NODE_SIZE * node + 3:NODE_SIZE * node + 7]
-
-    def vectors_at(self, x: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        """Values (3,) and Jacobians (3, n_x) of every vector at x."""
-        vals, jacs = [], []
-        for v, jac0 in zip(self.vectors, self._chord_jac, strict=True):
-            if isinstance(v, Chord):
-                vals.append(x[NODE_SIZE * v.q:NODE_SIZE * v.q + 3]
-                            - x[NODE_SIZE * v.p:NODE_SIZE * v.p + 3])
-                jacs.append(jac0)
-            else:
-                lam = self._lam(x, v.node)
-                vals.append(rotation_matrix(lam) @ np.asarray(v.c, float))
-                jac = np.zeros((3, self.n_x))
-                jac[:, NODE_SIZE * v.node + 3:NODE_SIZE * v.node + 7] = rotate_jacobian(lam, v.c)
-                jacs.append(jac)
+    def vectors_at(self, x: np.ndarray, with_jacobian: bool = True):
+        """Values (n_v, 3) and, if asked, Jacobians (n_v, 3, n_x) of every vector at x."""
+        vals = np.empty((len(self.vectors), 3))
+        lams = x[self._lam_index]
+        jl = np.einsum("vijk,vk->vij", self._H, lams)         # ∂(Rc)/∂λ, (n_body, 3, 4)
+        vals[self._body] = 0.5 * np.einsum("vij,vj->vi", jl, lams)
+        for k in self._chord:
+            v = self.vectors[k]
+            sq, sp = NODE_SIZE * v.q, NODE_SIZE * v.p
+            vals[k] = x[sq:sq + 3] - x[sp:sp + 3]
+        if not with_jacobian:
+            return vals, None
+        jacs = self._jac0.copy()
+        for n, k in enumerate(self._body):
+            jacs[k][:, self._lam_index[n]] = jl[n]
         return vals, jacs
+
+    def values(self, x: np.ndarray) -> np.ndarray:
+        """Primitives q (k,)."""
+        vals, _ = self.vectors_at(x, with_jacobian=False)
+        return np.einsum("ki,ki->k", vals[self._pi], vals[self._pj])
 
     def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Primitives q (k,) and their Jacobian Q = ∂q/∂x (k, n_x)."""
         vals, jacs = self.vectors_at(x)
-        q = np.array([vals[i] @ vals[j] for i, j in self.pairs])
-        Q = np.array([vals[j] @ jacs[i] + vals[i] @ jacs[j] for i, j in self.pairs])
+        vi, vj = vals[self._pi], vals[self._pj]
+        q = np.einsum("ki,ki->k", vi, vj)
+        Q = np.einsum("ki,kix->kx", vj, jacs[self._pi]) + np.einsum("ki,kix->kx", vi,
+                                                                     jacs[self._pj])
         return q, Q
 
     def weighted_hessian(self, x: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Σ_k w_k ∂²q_k/∂x², shape (n_x, n_x)."""
         vals, jacs = self.vectors_at(x)
-        out = np.zeros((self.n_x, self.n_x))
-        # weight of the second derivative of every vector, contracted with its partner
-        partner = [np.zeros(3) for _ in self.vectors]
-        for wk, (i, j) in zip(w, self.pairs, strict=True):
-            if wk == 0.0:
-                continue
-            cross = wk * (jacs[i].T @ jacs[j])
-            out += cross + cross.T
-            partner[i] += wk * vals[j]
-            partner[j] += wk * vals[i]
-        for v, h, p in zip(self.vectors, self._hess, partner, strict=True):
-            if h is not None and np.any(p):
-                s = NODE_SIZE * v.node + 3
-                out[s:s + 4, s:s + 4] += np.tensordot(p, h, axes=1)
+        cross = np.einsum("k,kix,kiy->xy", w, jacs[self._pi], jacs[self._pj])
+        out = cross + cross.T
+        # Σ_k w_k (w·∂²u + u·∂²w): the partner of every vector, weighted
+        partner = np.zeros((len(self.vectors), 3))
+        np.add.at(partner, self._pi, w[:, None] * vals[self._pj])
+        np.add.at(partner, self._pj, w[:, None] * vals[self._pi])
+        blocks = np.einsum("vi,vijk->vjk", partner[self._body], self._H)
+        for n in range(len(self._body)):
+            idx = self._lam_index[n]
+            out[np.ix_(idx, idx)] += blocks[n]
         return out
 
 

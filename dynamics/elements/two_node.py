@@ -64,7 +64,7 @@ class TwoNodeElement(Element):
 
     def deformations(self, x: np.ndarray) -> np.ndarray:
         """The six deformation coordinates ε (or ε*)."""
-        return self._phi(self._prims.evaluate(x)[0]).value
+        return self._phi(self._prims.values(x)).value
 
     def strains(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
         return self.deformations(x)
