@@ -245,6 +245,10 @@ def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
         size, iterations = _mesh_at_size(opts, [t for r in chosen.values() for t in r.faces])
         _add_groups(chosen, groups, solids)
         _write(out)
+        quality = _quality(opts.poor_sicn)
+        if quality.min_sj <= 0.0 or quality.n_poor:
+            logger.warning("%s: %d elements with SICN < %g, min scaled Jacobian %.3g", path,
+                           quality.n_poor, opts.poor_sicn, quality.min_sj)
         return CadMeshResult(
             source=str(path),
             msh=str(out),
@@ -256,7 +260,7 @@ def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
             iterations=tuple(iterations),
             interfaces=_mesh_interfaces(chosen),
             solids=_solid_reports(solids, groups),
-            quality=_quality(opts.poor_sicn),
+            quality=quality,
             cad_volume=sum(gmsh.model.occ.getMass(3, t) for t, _ in solids),
             mesh_volume=sum(cad_gmsh.measure(3, t)[0] for t, _ in solids),
             gmsh_version=gmsh.__version__,

@@ -192,7 +192,8 @@ def gmsh_session(options: Mapping) -> Iterator[None]:
         yield
     finally:
         for line in gmsh.logger.get():
-            logger.debug("gmsh: %s", line)
+            level = logging.WARNING if line.startswith(("Warning", "Error")) else logging.DEBUG
+            logger.log(level, "gmsh: %s", line)
         gmsh.logger.stop()
         gmsh.model.remove()
         for name, value in saved.items():

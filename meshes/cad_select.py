@@ -309,6 +309,10 @@ def _select_one(name: str, spec: Interface) -> InterfaceReport:
     tags = sorted(spec.select.find())
     if not tags:
         raise CadError(f"interface {name!r}: no face found for {spec.select!r}")
+    inner = [t for t in tags if len(gmsh.model.getAdjacencies(2, t)[0]) > 1]
+    if inner:
+        raise CadError(f"interface {name!r}: face(s) {inner} lie between two solids; an "
+                       "interface must be on the outer surface of the part")
     groups = _components(tags)
     if len(groups) > 1:
         raise CadError(

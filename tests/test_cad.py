@@ -261,6 +261,13 @@ def test_disjoint_faces_raise(cad_dir, tmp_path):
         mesh_cad(cad_dir / "fork.step", size=4 * MM, interfaces=ends, out=tmp_path / "x.msh")
 
 
+def test_face_between_two_solids_raises(cad_dir, tmp_path):
+    inner = FacesInPlane((0.05, 0, 0), (1, 0, 0), TOL)  # the shared face of the two blocks
+    with pytest.raises(CadError, match=r"interface 'q': face\(s\) \[\d+\] lie between two"):
+        mesh_cad(cad_dir / "blocks.step", size=4 * MM, out=tmp_path / "x.msh",
+                 interfaces={"p": _bar_ends()["p"], "q": inner})
+
+
 def test_bad_options_raise(cad_dir, tmp_path):
     with pytest.raises(CadError, match="exactly one of size="):
         mesh_cad(cad_dir / "bar.step", interfaces=_bar_ends(), out=tmp_path / "x.msh")
