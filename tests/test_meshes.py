@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import shutil
@@ -9,12 +10,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 pytest.importorskip("gmsh")
 
 from dynamics.exceptions import MeshError
-from meshes import block, sheet_flexure
+from meshes import block, component, sheet_flexure
 from meshes.__main__ import main as cli_main
 
 REL = 1e-9  # meshes of flat faces are exact; Gauss quadrature leaves round-off only
@@ -26,7 +29,7 @@ def _block_tet(path: Path):
     l, h, t = 0.25, 0.04, 0.02  # noqa: E741 (the paper's symbols)
     info = block.build(path, l=l, h=h, t=t, element_size=0.02)
     expected = {"solid": l * h * t, "p": h * t, "q": h * t}
-    return info, expected
+    return info, expected, REL
 
 
 def _block_hex_sections(path: Path):
@@ -34,7 +37,7 @@ def _block_hex_sections(path: Path):
     info = block.build(path, l=l, h=h, t=t, cell="hex", divisions=(6, 2, 3), n_sections=n)
     expected = {f"sec_{k}": l * h * t / n for k in (1, 2, 3)}
     expected.update(p=h * t, q=h * t, cut_1=h * t, cut_2=h * t)
-    return info, expected
+    return info, expected, REL
 
 
 def _flexure_coarse(path: Path):
@@ -42,13 +45,26 @@ def _flexure_coarse(path: Path):
     info = sheet_flexure.build(path, element_size=5e-3, n_thickness=2)
     expected = {f"seg_{k}": l * h * t / 4 for k in (1, 2, 3, 4)}
     expected.update({"p": h * t, "q": h * t} | {f"cut_{k}": h * t for k in (1, 2, 3)})
-    return info, expected
+    return info, expected, REL
+
+
+def _component_coarse(path: Path):
+    dims = component.Dimensions()
+    info = component.build(path, element_size=0.006)
+    expected = {
+        "solid": dims.volume(),
+        "p": dims.root_width * dims.root_thickness,
+        "q": dims.tip_width * dims.tip_thickness,
+    }
+    # Curved hole walls are P2 surfaces: the volume is exact to O(h^4) there, not to round-off.
+    return info, expected, 1e-5
 
 
 CASES = {
     "block_tet": _block_tet,
     "block_hex_sections": _block_hex_sections,
     "flexure_coarse": _flexure_coarse,
+    "component_coarse": _component_coarse,
 }
 
 
@@ -60,18 +76,18 @@ def built(tmp_path_factory):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_groups_and_measures_match_analytic(built, name):
-    info, expected = built[name]
+    info, expected, rel = built[name]
     assert set(info.groups) == set(expected)
     for group, value in expected.items():
-        assert info.measures[group] == pytest.approx(value, rel=REL), group
+        assert info.measures[group] == pytest.approx(value, rel=rel), group
     volume = sum(v for g, v in expected.items() if info.groups[g][0] == 3)
-    assert info.volume == pytest.approx(volume, rel=REL)
+    assert info.volume == pytest.approx(volume, rel=rel)
     assert info.order == 2
     assert info.path.is_file()
 
 
 def test_block_hex_is_structured_with_27_node_cells(built):
-    info, _ = built["block_hex_sections"]
+    info, _, _ = built["block_hex_sections"]
     assert (info.cell_type, info.nodes_per_cell, info.num_cells) == ("hexahedron", 27, 6 * 2 * 3)
     # 27-node hexahedra: (2 n + 1) nodes per direction.
     assert info.num_nodes == 13 * 5 * 7
@@ -80,7 +96,7 @@ def test_block_hex_is_structured_with_27_node_cells(built):
 
 
 def test_block_stable_tags(built):
-    info, _ = built["block_hex_sections"]
+    info, _, _ = built["block_hex_sections"]
     assert info.tag("p") == 101 and info.tag("q") == 102
     assert info.tag("cut_2") == 202 and info.tag("sec_3") == 3
     with pytest.raises(KeyError, match="solid"):
@@ -140,20 +156,20 @@ def test_cli_writes_the_mesh(tmp_path, capsys):
 def test_dolfinx_reads_groups_serial(built, name):
     from meshes import dolfinx_io
 
-    info, expected = built[name]
+    info, expected, rel = built[name]
     data = dolfinx_io.load(info.path)
     assert data.facet_tags is not None
     assert {"p", "q"} <= set(data.physical_groups)
     measures = dolfinx_io.group_measures(data)
     for group, value in expected.items():
-        assert measures[group] == pytest.approx(value, rel=1e-9), group
+        assert measures[group] == pytest.approx(value, rel=rel), group
 
 
 @pytest.mark.petsc
 @pytest.mark.mpi
 @pytest.mark.parametrize("name", list(CASES))
 def test_dolfinx_reads_groups_on_two_ranks(built, name):
-    info, expected = built[name]
+    info, expected, rel = built[name]
     mpiexec = shutil.which("mpiexec", path=str(Path(sys.executable).parent)) or "mpiexec"
     command = [mpiexec, "-n", "2", sys.executable, "-m", "meshes.dolfinx_io", str(info.path)]
     env = dict(os.environ, OMP_NUM_THREADS="1")
@@ -162,4 +178,77 @@ def test_dolfinx_reads_groups_on_two_ranks(built, name):
     result = json.loads(run.stdout)
     assert result["ranks"] == 2 and result["cells"] == info.num_cells
     for group, value in expected.items():
-        assert result["groups"][group] == pytest.approx(value, rel=1e-9), group
+        assert result["groups"][group] == pytest.approx(value, rel=rel), group
+
+
+# ---------------------------------------------------------------- modal check and component sizing
+
+
+def _cantilever_with_tip_mass(E, rho, area, inertia, length, mass, n=1):
+    """n-th Euler–Bernoulli bending frequency [Hz] of a clamped beam with a tip point mass.
+
+    Root βl of 1 + cos βl cosh βl + (m/ρAl) βl (cos βl sinh βl − sin βl cosh βl) = 0.
+    """
+    ratio = mass / (rho * area * length)
+
+    def g(b):
+        c, s, ch, sh = np.cos(b), np.sin(b), np.cosh(b), np.sinh(b)
+        return 1 + c * ch + ratio * b * (c * sh - s * ch)
+
+    grid = np.linspace(0.1, 12.0, 400)
+    roots = [brentq(g, a, b) for a, b in itertools.pairwise(grid) if g(a) * g(b) < 0]
+    beta = roots[n - 1] / length
+    return beta**2 * np.sqrt(E * inertia / (rho * area)) / (2 * np.pi)
+
+
+@pytest.mark.petsc
+def test_modal_check_matches_cantilever_with_tip_mass(tmp_path):
+    from meshes import modal_check
+
+    steel = component.Material(E=210e9, nu=0.3, rho=7800.0)
+    l, h, t, m = 0.25, 0.01, 0.005, 0.01  # noqa: E741 (slender: l/h = 25, shear ~0.5 %)
+    path = tmp_path / "cantilever.msh"
+    block.build(path, l=l, h=h, t=t, cell="hex", divisions=(50, 2, 4))
+    f = modal_check.eigenfrequencies(path, material=steel, tip_mass=m, link=(0, 0, 0), n_modes=3)
+    beam = [
+        _cantilever_with_tip_mass(steel.E, steel.rho, h * t, h * t**3 / 12, l, m),  # along y
+        _cantilever_with_tip_mass(steel.E, steel.rho, h * t, t * h**3 / 12, l, m),  # along z
+        _cantilever_with_tip_mass(steel.E, steel.rho, h * t, h * t**3 / 12, l, m, n=2),
+    ]
+    assert f == pytest.approx(beam, rel=0.01)
+
+
+def _component_beam_compliance(dims, material, link_y):
+    """Tip compliance [m/N] in z of the arm as a beam (bosses rigid): bending plus torsion.
+
+    Width b(x) less holes and slot, thickness d(x) (step); I = b d³/12 and the thin-rectangle
+    torsion constant J = b d³/3 (1 − 0.63 d/b); the force acts at x = l, ``link_y`` off axis.
+    """
+    x = np.linspace(dims.root_length, dims.l - dims.tip_length, 20001)
+    b = np.array([dims.arm_width(xi) for xi in x])
+    for xc, diameter in dims.holes:
+        chord = np.sqrt(np.clip((diameter / 2) ** 2 - (x - xc) ** 2, 0.0, None))
+        b -= 2 * chord
+    s0, s1, sw = dims.slot  # obround: distance to its straight centre segment < sw / 2
+    gap = np.clip(np.abs(x - (s0 + s1) / 2) - (s1 - s0 - sw) / 2, 0.0, None)
+    b -= 2 * np.sqrt(np.clip((sw / 2) ** 2 - gap**2, 0.0, None))
+    d = np.where(x < dims.step_x, dims.step_thickness, dims.arm_thickness)
+    G = material.E / (2 * (1 + material.nu))
+    bending = np.trapezoid((dims.l - x) ** 2 / (material.E * b * d**3 / 12), x)
+    torsion = link_y**2 * np.trapezoid(1 / (G * b * d**3 / 3 * (1 - 0.63 * d / b)), x)
+    return bending + torsion
+
+
+@pytest.mark.petsc
+def test_component_stiffness_and_first_frequency(built):
+    from meshes import modal_check
+
+    info, _, _ = built["component_coarse"]
+    dims, material = component.Dimensions(), component.ALUMINIUM
+    # Stiffness: with a 1 kg mass the arm's own inertia is negligible, f = √(k/m)/2π.
+    heavy = modal_check.eigenfrequencies(info.path, tip_mass=1.0, n_modes=1)[0]
+    k_beam = 1 / _component_beam_compliance(dims, material, component.LINK[1])
+    assert heavy == pytest.approx(np.sqrt(k_beam / 1.0) / (2 * np.pi), rel=0.05)
+    # Sizing target: Table 1, mode 1 = 41.4 Hz with m = 0.01 kg 0.1 m along −y from q.
+    f = modal_check.eigenfrequencies(info.path, n_modes=2)
+    assert f[0] == pytest.approx(41.4, rel=0.03)
