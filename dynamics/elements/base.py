@@ -49,6 +49,11 @@ class Element(ABC):
         """Length of the element coordinate vector x_e."""
         return NODE_SIZE * len(self.nodes) + self.n_eta
 
+    @property
+    def strain_names(self) -> tuple[str, ...]:
+        """Names of the generalized strains, for reports (default ``g1``, ``g2``, …)."""
+        return tuple(f"g{i + 1}" for i in range(self.n_strain))
+
     # -- kinematics ------------------------------------------------------------------
     @abstractmethod
     def strains(self, x: np.ndarray) -> np.ndarray:

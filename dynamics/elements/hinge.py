@@ -75,6 +75,10 @@ class Hinge(Element):
         self._prims = DotProducts(vectors, pairs, self.n_x)
 
     @property
+    def strain_names(self) -> tuple[str, ...]:  # noqa: D102
+        return ("angle", "misalignment_Y", "misalignment_Z")
+
+    @property
     def axis(self) -> np.ndarray:
         """Unit hinge axis ēX (global components, initial configuration)."""
         return self.R0[:, 0].copy()

@@ -28,7 +28,7 @@ from dynamics.elements.corotational_mass import CorotationalInertia
 from dynamics.elements.two_node import TwoNodeElement
 from dynamics.exceptions import ModelError
 from dynamics.rotations import frame_from_axis, from_axis_angle, rotation_matrix
-from dynamics.superelement_file import InterfaceTrace, SuperelementData
+from dynamics.superelement_file import InterfaceTrace, SuperelementData, read
 
 #: Relative tolerance on |r^q − r^p| = l0 at placement.
 LENGTH_TOLERANCE = 1e-6
@@ -91,6 +91,11 @@ class Superelement(TwoNodeElement):
         self.eta_kinds = tuple(data.eta_kinds)
         self._S = data.S
         self.inertia = CorotationalInertia(R0, data.M_bar)
+
+    @classmethod
+    def from_file(cls, nodes, path, r_p, r_q, y_axis=None, name: str | None = None):
+        """Read a superelement file (:func:`dynamics.superelement_file.read`) and place it."""
+        return cls(nodes, read(path), r_p, r_q, y_axis=y_axis, name=name or f"{path}")
 
     @property
     def placement_rotation(self) -> np.ndarray:

@@ -15,6 +15,7 @@ from dynamics.elements.beam_strains import beam_primitives, strain_map
 from dynamics.elements.kinematics import chain
 from dynamics.exceptions import ModelError
 from dynamics.rotations import frame_from_axis
+from dynamics.superelement_file import EPSILON_NAMES
 
 
 def chord_frame(r_p, r_q, y_axis=None, name: str = "element") -> tuple[float, np.ndarray]:
@@ -58,6 +59,10 @@ class TwoNodeElement(Element):
         self.second_order = bool(second_order)
         self.n_eta = int(n_eta)
         self._prims = beam_primitives(self.R0, self.n_x)
+
+    @property
+    def strain_names(self) -> tuple[str, ...]:  # noqa: D102
+        return EPSILON_NAMES + tuple(getattr(self, "eta_names", ()))
 
     def _phi(self, q):
         return strain_map(q, self.l0, self.second_order)

@@ -191,6 +191,11 @@ def test_file_round_trip_and_traces(tmp_path):
     path = write(tmp_path / "bar.h5", data)
     se, _, _ = placed(read(path), direction=(0.0, 1.0, 0.0))
     assert se.eta_names == ("warp_p", "warp_q", "mode_1")
+    assert se.strain_names[5:] == ("bending_Z^q", "warp_p", "warp_q", "mode_1")
+    se2 = Superelement.from_file((0, 1), path, np.zeros(3), [0, 0, L])
+    assert np.allclose(se2.stiffness(), se.stiffness())
+    with pytest.raises(ModelError, match=r"bar\.h5"):
+        Superelement.from_file((0, 1), path, np.zeros(3), [0, 0, 2 * L])
     assert se.eta_kinds == ("deformable_p", "deformable_q", "normal")
     tr = se.trace_in_model("warp_q")
     local = data.traces["warp_q"]
