@@ -34,3 +34,7 @@ class ConvergenceError(SuperelementError, RuntimeError):
 
 class MeshError(SuperelementError, ValueError):
     """A mesh cannot be built as asked (bad geometry parameter, empty group, inverted element)."""
+
+
+class MechanismError(ModelError):
+    """A model has a free degree of freedom (singular reduced tangent) or redundant constraints."""

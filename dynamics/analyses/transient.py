@@ -1,0 +1,279 @@
+"""Time integration of Eq. (38) with constraints: generalized-α for index-3 DAEs.
+
+The system equations (all elements assembled, Lagrange multipliers μ)::
+
+    M(q) q̈ + h(q, q̇) + Σ_e D_eᵀ s_e + C(q)ᵀ μ − f(q, t) = 0,      c(q, t) = 0
+
+are integrated with the generalized-α method of Chung & Hulbert (1993) in the
+index-3 form of Arnold & Brüls (2007, Multibody Syst Dyn 18:185-202): the
+constraints are imposed on the positions at every step, so the Euler-parameter
+normalization and the rigid strains hold to the Newton tolerance with no drift.
+The algorithmic acceleration a obeys::
+
+    (1 − α_m) a_{n+1} + α_m a_n = (1 − α_f) q̈_{n+1} + α_f q̈_n
+    q_{n+1} = q_n + h q̇_n + h² (½ − β) a_n + h² β a_{n+1}
+    q̇_{n+1} = q̇_n + h (1 − γ) a_n + h γ a_{n+1}
+
+with α_m, α_f, β, γ from the spectral radius ρ∞ at infinite frequency.  ρ∞ < 1
+damps the numerically irrelevant stiff modes of a flexure (axial ~100 kHz), which
+is why an implicit scheme is used: an explicit one would need steps below 1 µs.
+
+Step size: the local error of q is estimated as h² (β − 1/6) (q̈_{n+1} − q̈_n)
+(Zienkiewicz & Xie 1991, for Newmark-type schemes), weighted by atol + rtol |q|;
+a step is accepted if its RMS is ≤ 1 and the next step is scaled by
+0.9 err^(−1/3) (within [0.2, 2]).  Non-convergence of Newton quarters the step.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from dynamics.analyses.static import _kkt_solve
+from dynamics.assembly import Assembly, LoadState
+from dynamics.model import Model
+from dynamics.results import StepReport, TransientResult
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class GeneralizedAlpha:
+    """Generalized-α parameters from ρ∞ (Chung & Hulbert 1993, Arnold & Brüls 2007).
+
+    Attributes:
+        rho_inf: spectral radius at infinite frequency, 0 ≤ ρ∞ ≤ 1 (1: no dissipation).
+    """
+
+    rho_inf: float = 0.8
+
+    def __post_init__(self):
+        if not 0.0 <= self.rho_inf <= 1.0:
+            raise ValueError(f"rho_inf must lie in [0, 1], got {self.rho_inf}")
+
+    @property
+    def alpha_m(self) -> float:
+        """α_m = (2ρ∞ − 1)/(ρ∞ + 1)."""
+        return (2.0 * self.rho_inf - 1.0) / (self.rho_inf + 1.0)
+
+    @property
+    def alpha_f(self) -> float:
+        """α_f = ρ∞/(ρ∞ + 1)."""
+        return self.rho_inf / (self.rho_inf + 1.0)
+
+    @property
+    def gamma(self) -> float:
+        """γ = ½ + α_f − α_m (second order)."""
+        return 0.5 + self.alpha_f - self.alpha_m
+
+    @property
+    def beta(self) -> float:
+        """β = ¼ (γ + ½)² (unconditional stability, optimal dissipation)."""
+        return 0.25 * (self.gamma + 0.5) ** 2
+
+
+@dataclass(frozen=True)
+class TransientSettings:
+    """Time-integration settings.
+
+    Attributes:
+        h0: initial step [s].
+        h_max, h_min: step bounds [s].
+        rtol, atol: local error tolerances (relative, and absolute in coordinate units).
+        adaptive: False = fixed step h0.
+        newton_tol: Newton stops when the weighted increment RMS is below this.
+        ctol: Newton also requires max |c| ≤ ctol.
+        max_iterations: Newton iterations per step.
+        max_steps: attempted steps before giving up.
+        scheme: the generalized-α parameters.
+    """
+
+    h0: float = 1e-4
+    h_max: float = np.inf
+    h_min: float = 1e-10
+    rtol: float = 1e-5
+    atol: float = 1e-9
+    adaptive: bool = True
+    newton_tol: float = 1e-6
+    ctol: float = 1e-10
+    max_iterations: int = 12
+    max_steps: int = 200_000
+    scheme: GeneralizedAlpha = GeneralizedAlpha()
+
+
+@dataclass
+class _State:
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+    acc: np.ndarray  # true acceleration q̈
+    a: np.ndarray    # algorithmic acceleration
+    mu: np.ndarray
+
+
+def solve_transient(model: Model | Assembly, t_end: float,
+                    q0: np.ndarray | None = None, v0: np.ndarray | None = None,
+                    mu0: np.ndarray | None = None, t0: float = 0.0,
+                    settings: TransientSettings | None = None,
+                    progress: Callable[[StepReport], None] | None = None) -> TransientResult:
+    """Integrate from t0 to t_end; returns every accepted step.
+
+    Args:
+        model: the model or its Assembly.
+        t_end: end time [s].
+        q0: initial coordinates (default: the model's initial state, or an equilibrium).
+        v0: initial velocities (default rest), projected onto C v = ṗ(t0).
+        mu0: initial multipliers (e.g. from a static equilibrium); recomputed with
+            the consistent initial acceleration anyway.
+        t0: start time [s].
+        settings: integrator settings.
+        progress: called with a StepReport after every attempted step.
+    """
+    asm = model if isinstance(model, Assembly) else Assembly(model)
+    state = _initial_state(asm, t0, q0, v0, mu0)
+    integ = _Integrator(asm, settings or TransientSettings())
+    return integ.run(state, t_end, progress)
+
+
+def _initial_state(asm: Assembly, t0, q0, v0, mu0) -> _State:
+    q = asm.q0.copy() if q0 is None else np.asarray(q0, float).copy()
+    v = np.zeros(asm.n_q) if v0 is None else np.asarray(v0, float).copy()
+    v[asm.fixed_mask] = 0.0
+    loads = LoadState.at_time(asm.model, t0)
+    mu = np.zeros(asm.n_c) if mu0 is None else np.asarray(mu0, float)
+    sys = asm.static_system(q, np.zeros(asm.n_c), loads)
+    f = asm.free
+    C = sys.jacobian[:, f]
+    rate = np.zeros(asm.n_c)
+    rate[asm.prescribed_rows()] = loads.prescribed_rate
+    if asm.n_c:
+        v[f] -= np.linalg.lstsq(C, C @ v[f] - rate, rcond=None)[0]
+    acc, mu = consistent_acceleration(asm, q, v, loads)
+    del mu0
+    return _State(t0, q, v, acc, acc.copy(), mu)
+
+
+def consistent_acceleration(asm: Assembly, q, v, loads: LoadState):
+    """q̈ and μ from [M Cᵀ; C 0] [q̈; μ] = [−h − ∇P + f; −vᵀ∇²c v + p̈] (least squares)."""
+    f = asm.free
+    sys = asm.static_system(q, np.zeros(asm.n_c), loads)
+    M = asm.mass(q)[np.ix_(f, f)]
+    C = sys.jacobian[:, f]
+    rhs_dyn = -(asm.velocity_forces(q, v)[f] + sys.residual[f])
+    rhs_c = -asm.constraint_curvature(q, v)
+    rhs_c[asm.prescribed_rows()] += loads.prescribed_acc
+    n, m = len(f), asm.n_c
+    A = np.zeros((n + m, n + m))
+    A[:n, :n], A[:n, n:], A[n:, :n] = M, C.T, C
+    x = np.linalg.lstsq(A, np.concatenate([rhs_dyn, rhs_c]), rcond=1e-13)[0]
+    acc = np.zeros(asm.n_q)
+    acc[f] = x[:n]
+    return acc, x[n:]
+
+
+class _Integrator:
+    """Shared step machinery: predictor, Newton corrector, error control, counters."""
+
+    def __init__(self, asm: Assembly, settings: TransientSettings):
+        self.asm, self.s = asm, settings
+        self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0}
+
+    def run(self, state: _State, t_end: float, progress) -> TransientResult:
+        s, asm = self.s, self.asm
+        h = min(s.h0, t_end - state.t, s.h_max)
+        hist = [self._record(state)]
+        steps = []
+        while state.t < t_end * (1 - 1e-14) and len(steps) < s.max_steps:
+            new, report, err = self._step(state, h, len(hist))
+            steps.append(report)
+            if progress is not None:
+                progress(report)
+            if not report.converged:
+                self.counters["n_newton_fail"] += 1
+                h *= 0.25
+            elif s.adaptive and err > 1.0:
+                self.counters["n_rejected"] += 1
+                h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
+            else:
+                state = new
+                hist.append(self._record(state))
+                if s.adaptive:
+                    h *= min(2.0, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / 3.0)))
+            h = min(h, s.h_max, t_end - state.t)
+            if h < s.h_min and state.t < t_end * (1 - 1e-14):
+                return self._result(False, f"step size fell below h_min = {s.h_min:g} s "
+                                    f"at t = {state.t:.6g} s", hist, steps)
+        ok = state.t >= t_end * (1 - 1e-14)
+        msg = (f"reached t = {state.t:.6g} s in {len(hist) - 1} steps" if ok
+               else f"stopped at t = {state.t:.6g} s after {s.max_steps} steps")
+        del asm
+        return self._result(ok, msg, hist, steps)
+
+    def _record(self, st: _State):
+        c = self.asm.constraints(st.q, LoadState.at_time(self.asm.model, st.t))
+        return st.t, st.q.copy(), st.v.copy(), st.mu.copy(), float(np.abs(c).max(initial=0.0))
+
+    def _result(self, ok, msg, hist, steps) -> TransientResult:
+        logger.info(msg)
+        asm = self.asm
+        return TransientResult(
+            ok, msg, np.array([x[0] for x in hist]), np.array([x[1] for x in hist]),
+            np.array([x[2] for x in hist]), np.array([x[3] for x in hist]).reshape(
+                len(hist), asm.n_c), np.array([x[4] for x in hist]), tuple(steps),
+            dict(self.counters), tuple(asm.model.coordinate_name(i) for i in range(asm.n_q)),
+            asm.constraint_names)
+
+    def _step(self, st: _State, h: float, index: int):
+        """One generalized-α step of size h; returns (new state, report, error norm)."""
+        p, asm, f = self.s.scheme, self.asm, self.asm.free
+        am, af, beta, gamma = p.alpha_m, p.alpha_f, p.beta, p.gamma
+        t = st.t + h
+        loads = LoadState.at_time(asm.model, t)
+        acc = np.zeros(asm.n_q)
+        a = (af * st.acc - am * st.a) / (1.0 - am)
+        v = st.v + h * (1.0 - gamma) * st.a + h * gamma * a
+        q = st.q + h * st.v + h * h * (0.5 - beta) * st.a + h * h * beta * a
+        mu = st.mu.copy()
+        bp = (1.0 - am) / (h * h * beta * (1.0 - af))
+        gp = gamma / (h * beta)
+        res_norm, converged, it = np.inf, False, 0
+        for it in range(1, self.s.max_iterations + 1):  # noqa: B007 - `it` is reported
+            sys = asm.static_system(q, mu, loads)
+            self.counters["n_residual"] += 1
+            M = asm.mass(q)
+            r = (M @ acc + asm.velocity_forces(q, v) + sys.residual)[f]
+            St = bp * M[np.ix_(f, f)] + gp * asm.velocity_tangent(q, v)[np.ix_(f, f)] \
+                + sys.tangent[np.ix_(f, f)]
+            self.counters["n_factor"] += 1
+            scale = beta * h * h
+            dq, dnu = _kkt_solve(scale * St, sys.jacobian[:, f], scale * r, sys.constraints)
+            if dq is None:
+                break
+            q[f] += dq
+            v[f] += gp * dq
+            acc[f] += bp * dq
+            mu += dnu / scale
+            res_norm = float(np.linalg.norm(r))
+            w = self.s.atol + self.s.rtol * np.abs(q[f])
+            if np.sqrt(np.mean((dq / w) ** 2)) <= self.s.newton_tol and \
+                    np.abs(asm.constraints(q, loads)).max(initial=0.0) <= self.s.ctol:
+                converged = True
+                break
+        report = StepReport(index, t, h, it, res_norm, converged)
+        if not converged:
+            return st, report, np.inf
+        a_new = a + (1.0 - af) / (1.0 - am) * acc
+        err_vec = h * h * (beta - 1.0 / 6.0) * (acc - st.acc)[f]
+        w = self.s.atol + self.s.rtol * np.maximum(np.abs(q[f]), np.abs(st.q[f]))
+        err = float(np.sqrt(np.mean((err_vec / w) ** 2))) if len(f) else 0.0
+        return _State(t, q, v, acc, a_new, mu), report, err
+
+
+def mechanical_energy(asm: Assembly, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> float:
+    """T + elastic energy + potential of the conservative point loads (gravity excluded)."""
+    kinetic = 0.5 * v @ asm.mass(q) @ v
+    return kinetic + asm.elastic_energy(q) + asm.load_potential(q, LoadState.at_time(asm.model,
+                                                                                       t))

@@ -1,0 +1,360 @@
+"""Assembly: global coordinates, constraints, residual, tangent, mass and h.
+
+Global coordinates (Sect. 3, Eqs. 12-15)::
+
+    q = (r¹, λ¹, r², λ², …, rⁿ, λⁿ, η̄)        7 per node + the global η̄
+
+Shared η̄ (Sect. 4.1) are simply one global index used by two elements.
+
+Constraints c(q, t) = 0, with multipliers μ:
+
+* Euler-parameter normalization ½ (λᵀλ − 1) of every node whose orientation is
+  neither fixed nor unreferenced (the statement after Eq. 13);
+* rigid strains g_i(x) − g_i0 and prescribed strains g_i(x) − g_i0 − a·f(t).
+
+Fixed coordinates (supports, suppressed warping) and coordinates no element
+references (e.g. the position of a node used only by hinges) are eliminated
+directly: the analyses work on ``Assembly.free`` only.
+
+Potential (Eq. 37 and the loads)::
+
+    P(q) = Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E − Σ Fᵀ r − Σ Q g_i        (E: elastic)
+
+Every element contributes through one stress-like vector s_e (σ = S (g − g0) on the
+elastic strains, μ on the constrained ones, −Q on loaded ones), so that the
+stationarity residual of L = P + μᵀ c is Σ_e D_eᵀ s_e + (normalization) − f and
+the tangent is Σ_e (D_Eᵀ S_EE D_E + Σ_i s_i ∂²g_i) + μ_λ I − ∂f/∂q (SPACAR's
+K0 + G0 and the load terms, notes §2d).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dynamics.elements.base import NODE_SIZE
+from dynamics.exceptions import ModelError
+from dynamics.model import ORIENTATION, POSITION, Model, StrainKind
+
+#: Relative step of the central differences used for load tangents (gravity, ∂h/∂ẋ).
+FD_STEP = 1e-7
+
+
+def lambda_matrix(lam: np.ndarray) -> np.ndarray:
+    """Λ(λ) of Eq. (25): spatial angular velocity ω = 2 Λ(λ) λ̇, shape (3, 4)."""
+    l0, l1, l2, l3 = lam
+    return np.array([[-l1, l0, -l3, l2],
+                     [-l2, l3, l0, -l1],
+                     [-l3, -l2, l1, l0]])
+
+
+@dataclass(frozen=True)
+class LoadState:
+    """Amplitude factors of every load and the prescribed strain values at one instant.
+
+    Attributes:
+        forces, moments, strain_loads: factor per load (1 = the model's amplitude).
+        gravity: factor of the gravity field.
+        prescribed: Δg of every prescribed strain, in constraint order; with
+            ``prescribed_rate`` and ``prescribed_acc`` its time derivatives.
+    """
+
+    forces: np.ndarray
+    moments: np.ndarray
+    strain_loads: np.ndarray
+    gravity: float
+    prescribed: np.ndarray
+    prescribed_rate: np.ndarray
+    prescribed_acc: np.ndarray
+
+    @classmethod
+    def static(cls, model: Model, factor: float) -> LoadState:
+        """All amplitudes (loads, gravity, prescribed strains) times one load factor."""
+        pres = [a for e in model.elements for _, (a, _f) in sorted(e.prescribed.items())]
+        return cls(np.full(len(model.forces), factor), np.full(len(model.moments), factor),
+                   np.full(len(model.strain_loads), factor), factor,
+                   factor * np.array(pres, float), np.zeros(len(pres)), np.zeros(len(pres)))
+
+    @classmethod
+    def at_time(cls, model: Model, t: float) -> LoadState:
+        """Amplitudes times their time functions f(t)."""
+        pres = [(a, f) for e in model.elements for _, (a, f) in sorted(e.prescribed.items())]
+        return cls(np.array([f.time_function.value(t) for f in model.forces]),
+                   np.array([m.time_function.value(t) for m in model.moments]),
+                   np.array([s.time_function.value(t) for s in model.strain_loads]),
+                   model.gravity_function.value(t),
+                   np.array([a * f.value(t) for a, f in pres]),
+                   np.array([a * f.rate(t) for a, f in pres]),
+                   np.array([a * f.acceleration(t) for a, f in pres]))
+
+
+@dataclass(frozen=True)
+class StaticSystem:
+    """Residual, tangent and constraints at one state (full coordinate size)."""
+
+    residual: np.ndarray
+    tangent: np.ndarray
+    constraints: np.ndarray
+    jacobian: np.ndarray
+
+
+class Assembly:
+    """Index maps of a model and pure evaluation functions of the global state.
+
+    Args:
+        model: the model to assemble.
+    """
+
+    def __init__(self, model: Model):
+        self.model = model
+        self.n_q = model.n_q
+        self.q0 = model.initial_coordinates()
+        self.dofs = [model.element_dofs(e) for e in range(len(model.elements))]
+        self.g0 = [entry.element.strains(self.q0[d])
+                   for entry, d in zip(model.elements, self.dofs, strict=True)]
+        self._setup_strains()
+        self._setup_free()
+        self._setup_constraints()
+
+    # ----------------------------------------------------------------------- set-up
+    def _setup_strains(self) -> None:
+        self.elastic, self.stiff, self.constrained = [], [], []
+        for entry in self.model.elements:
+            kinds = entry.kinds
+            el = np.array([i for i, k in enumerate(kinds) if k is StrainKind.ELASTIC], int)
+            S = entry.element.stiffness()
+            self.elastic.append(el)
+            self.stiff.append(np.asarray(S)[np.ix_(el, el)] if len(el) else np.zeros((0, 0)))
+            self.constrained.append(np.array(
+                [i for i, k in enumerate(kinds)
+                 if k in (StrainKind.RIGID, StrainKind.PRESCRIBED)], int))
+        self.strain_load_of = [[] for _ in self.model.elements]
+        for k, load in enumerate(self.model.strain_loads):
+            self.strain_load_of[load.element].append((load.strain, k))
+
+    def _referenced(self) -> np.ndarray:
+        """Mask of global coordinates some element actually uses."""
+        used = np.zeros(self.n_q, bool)
+        for entry, d in zip(self.model.elements, self.dofs, strict=True):
+            el = entry.element
+            x = self.q0[d]
+            cols = np.abs(el.strain_jacobian(x)).sum(axis=0) + np.abs(el.mass_matrix(x)).sum(0)
+            use_pos = el.uses_position or (True,) * len(el.nodes)
+            use_rot = getattr(el, "uses_orientation", None)
+            for k in range(len(el.nodes)):
+                base = NODE_SIZE * k
+                if use_pos[k]:
+                    used[d[base:base + 3]] = True
+                rot = cols[base + 3: base + 7] > 0 if use_rot is None else [use_rot[k]] * 4
+                if np.any(rot):
+                    used[d[base + 3: base + 7]] = True
+            used[d[NODE_SIZE * len(el.nodes):]] = True
+        return used
+
+    def _setup_free(self) -> None:
+        fixed = np.zeros(self.n_q, bool)
+        fixed[list(self.model.fixed)] = True
+        self.unreferenced = ~self._referenced()
+        fixed |= self.unreferenced
+        for i in range(self.model.n_nodes):
+            rot = NODE_SIZE * i + np.array(ORIENTATION)
+            if fixed[rot].any() and not fixed[rot].all():
+                raise ModelError(f"node {self.model.nodes[i].name!r}: fix all four Euler "
+                                 "parameters or none (fix the orientation as a whole)")
+        self.fixed_mask = fixed
+        self.free = np.flatnonzero(~fixed)
+
+    def _setup_constraints(self) -> None:
+        names, self.norm_nodes = [], []
+        for i, node in enumerate(self.model.nodes):
+            if not self.fixed_mask[NODE_SIZE * i + 3]:
+                self.norm_nodes.append(i)
+                names.append(f"node {node.name!r} Euler-parameter normalization")
+        self.row_of = []  # per element: constraint row of each constrained strain
+        row = len(self.norm_nodes)
+        for entry, con in zip(self.model.elements, self.constrained, strict=True):
+            self.row_of.append(np.arange(row, row + len(con)))
+            row += len(con)
+            names += [f"element {entry.name!r} strain {i} ({entry.kinds[i].value})" for i in con]
+        self.constraint_names = tuple(names)
+        self.n_c = row
+
+    # ------------------------------------------------------------------ evaluations
+    def element_stresses(self, q: np.ndarray, mu: np.ndarray, loads: LoadState) -> list:
+        """s_e per element: σ on elastic strains, μ on constrained, −Q on loaded ones."""
+        out = []
+        for e, entry in enumerate(self.model.elements):
+            g = entry.element.strains(q[self.dofs[e]])
+            s = np.zeros(entry.element.n_strain)
+            el = self.elastic[e]
+            if len(el):
+                s[el] = self.stiff[e] @ (g[el] - self.g0[e][el])
+            s[self.constrained[e]] += mu[self.row_of[e]]
+            for i, k in self.strain_load_of[e]:
+                s[i] -= self.model.strain_loads[k].value * loads.strain_loads[k]
+            out.append(s)
+        return out
+
+    def constraints(self, q: np.ndarray, loads: LoadState) -> np.ndarray:
+        """c(q, t): normalization, then rigid and prescribed strains."""
+        c = np.zeros(self.n_c)
+        for k, i in enumerate(self.norm_nodes):
+            lam = q[NODE_SIZE * i + 3: NODE_SIZE * i + 7]
+            c[k] = 0.5 * (lam @ lam - 1.0)
+        p = 0
+        for e, entry in enumerate(self.model.elements):
+            con = self.constrained[e]
+            if not len(con):
+                continue
+            g = entry.element.strains(q[self.dofs[e]])
+            c[self.row_of[e]] = g[con] - self.g0[e][con]
+            for j, i in enumerate(con):
+                if entry.kinds[i] is StrainKind.PRESCRIBED:
+                    c[self.row_of[e][j]] -= loads.prescribed[p]
+                    p += 1
+        return c
+
+    def prescribed_rows(self) -> np.ndarray:
+        """Constraint rows of the prescribed strains, in LoadState.prescribed order."""
+        rows = []
+        for e, entry in enumerate(self.model.elements):
+            rows += [r for r, i in zip(self.row_of[e], self.constrained[e], strict=True)
+                     if entry.kinds[i] is StrainKind.PRESCRIBED]
+        return np.array(rows, int)
+
+    def static_system(self, q: np.ndarray, mu: np.ndarray, loads: LoadState) -> StaticSystem:
+        """Residual ∇P + Cᵀμ, its tangent, c and C = ∂c/∂q (full size)."""
+        r = -self.external_force(q, loads)
+        K = -self.external_tangent(q, loads)
+        C = np.zeros((self.n_c, self.n_q))
+        stresses = self.element_stresses(q, mu, loads)
+        for e, entry in enumerate(self.model.elements):
+            d, x, s = self.dofs[e], q[self.dofs[e]], stresses[e]
+            J = entry.element.strain_jacobian(x)
+            r[d] += J.T @ s
+            el = self.elastic[e]
+            Ke = entry.element.strain_hessian(x, s)
+            if len(el):
+                Ke = Ke + J[el].T @ self.stiff[e] @ J[el]
+            K[np.ix_(d, d)] += Ke
+            C[np.ix_(self.row_of[e], d)] = J[self.constrained[e]]
+        for k, i in enumerate(self.norm_nodes):
+            rot = NODE_SIZE * i + np.array(ORIENTATION)
+            C[k, rot] = q[rot]
+            r[rot] += mu[k] * q[rot]
+            K[rot, rot] += mu[k]
+        return StaticSystem(r, K, self.constraints(q, loads), C)
+
+    # ------------------------------------------------------------------------ loads
+    def external_force(self, q: np.ndarray, loads: LoadState) -> np.ndarray:
+        """Generalized external force f(q, t): forces, moments 2ΛᵀM, gravity."""
+        f = np.zeros(self.n_q)
+        for k, load in enumerate(self.model.forces):
+            f[NODE_SIZE * load.node + np.array(POSITION)] += loads.forces[k] * load.force
+        for k, load in enumerate(self.model.moments):
+            rot = NODE_SIZE * load.node + np.array(ORIENTATION)
+            f[rot] += 2.0 * lambda_matrix(q[rot]).T @ (loads.moments[k] * load.moment)
+        g = loads.gravity * np.asarray(self.model.gravity, float)
+        if np.any(g):
+            for entry, d in zip(self.model.elements, self.dofs, strict=True):
+                f[d] += entry.element.gravity_force(q[d], g)
+        return f
+
+    def external_tangent(self, q: np.ndarray, loads: LoadState) -> np.ndarray:
+        """∂f/∂q: the moment terms exactly (Λ is linear in λ), gravity by differences."""
+        K = np.zeros((self.n_q, self.n_q))
+        for k, load in enumerate(self.model.moments):
+            rot = NODE_SIZE * load.node + np.array(ORIENTATION)
+            m = loads.moments[k] * load.moment
+            K[np.ix_(rot, rot)] += 2.0 * np.column_stack(
+                [lambda_matrix(np.eye(4)[j]).T @ m for j in range(4)])
+        g = loads.gravity * np.asarray(self.model.gravity, float)
+        if np.any(g):
+            for entry, d in zip(self.model.elements, self.dofs, strict=True):
+                K[np.ix_(d, d)] += _central_jacobian(
+                    lambda x, el=entry.element: el.gravity_force(x, g), q[d])
+        return K
+
+    def is_conservative(self) -> bool:
+        """False if nodal moments on Euler-parameter nodes make the tangent unsymmetric."""
+        return not any(np.any(m.moment) for m in self.model.moments)
+
+    # ---------------------------------------------------------------------- inertia
+    def mass(self, q: np.ndarray) -> np.ndarray:
+        """Global mass matrix M(q) (Eq. 31 per superelement), full size."""
+        M = np.zeros((self.n_q, self.n_q))
+        for entry, d in zip(self.model.elements, self.dofs, strict=True):
+            M[np.ix_(d, d)] += entry.element.mass_matrix(q[d])
+        return M
+
+    def velocity_forces(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """h(q, q̇) of Eq. (35b), summed over the elements."""
+        h = np.zeros(self.n_q)
+        for entry, d in zip(self.model.elements, self.dofs, strict=True):
+            h[d] += entry.element.velocity_forces(q[d], v[d])
+        return h
+
+    def velocity_tangent(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """∂h/∂q̇ (gyroscopic matrix), by central differences per element."""
+        Ct = np.zeros((self.n_q, self.n_q))
+        if not np.any(v):
+            return Ct
+        for entry, d in zip(self.model.elements, self.dofs, strict=True):
+            x = q[d]
+            Ct[np.ix_(d, d)] += _central_jacobian(
+                lambda xd, el=entry.element, x=x: el.velocity_forces(x, xd), v[d])
+        return Ct
+
+    def constraint_curvature(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """vᵀ ∇²c_k v per constraint: the acceleration-level term of c̈ = C a + (…)."""
+        out = np.zeros(self.n_c)
+        for k, i in enumerate(self.norm_nodes):
+            rot = NODE_SIZE * i + np.array(ORIENTATION)
+            out[k] = v[rot] @ v[rot]
+        for e, entry in enumerate(self.model.elements):
+            d, x = self.dofs[e], q[self.dofs[e]]
+            for row, i in zip(self.row_of[e], self.constrained[e], strict=True):
+                unit = np.zeros(entry.element.n_strain)
+                unit[i] = 1.0
+                out[row] = v[d] @ entry.element.strain_hessian(x, unit) @ v[d]
+        return out
+
+    def elastic_energy(self, q: np.ndarray) -> float:
+        """Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E (Eq. 37 integrated)."""
+        energy = 0.0
+        for e, entry in enumerate(self.model.elements):
+            el = self.elastic[e]
+            if len(el):
+                dg = entry.element.strains(q[self.dofs[e]])[el] - self.g0[e][el]
+                energy += 0.5 * dg @ self.stiff[e] @ dg
+        return energy
+
+    def load_potential(self, q: np.ndarray, loads: LoadState) -> float:
+        """−Σ Fᵀ(r − r0) − Σ Q (g_i − g_i0): potential of the conservative point loads."""
+        value = 0.0
+        for k, load in enumerate(self.model.forces):
+            pos = NODE_SIZE * load.node + np.array(POSITION)
+            value -= loads.forces[k] * load.force @ (q[pos] - self.q0[pos])
+        for k, load in enumerate(self.model.strain_loads):
+            d = self.dofs[load.element]
+            g = self.model.elements[load.element].element.strains(q[d])[load.strain]
+            value -= loads.strain_loads[k] * load.value * (g - self.g0[load.element][load.strain])
+        return value
+
+    def strains(self, q: np.ndarray) -> list[np.ndarray]:
+        """Generalized strains g of every element."""
+        return [entry.element.strains(q[d])
+                for entry, d in zip(self.model.elements, self.dofs, strict=True)]
+
+
+def _central_jacobian(fun, x: np.ndarray) -> np.ndarray:
+    """∂fun/∂x by central differences with a step relative to |x|."""
+    x = np.asarray(x, float)
+    h = FD_STEP * max(1.0, float(np.abs(x).max()))
+    cols = []
+    for j in range(len(x)):
+        dx = np.zeros_like(x)
+        dx[j] = h
+        cols.append((fun(x + dx) - fun(x - dx)) / (2.0 * h))
+    return np.column_stack(cols)

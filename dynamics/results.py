@@ -1,0 +1,216 @@
+"""Result objects of the analyses, and their HDF5 / CSV output.
+
+Results are plain arrays in frozen dataclasses: a solver that does not converge
+returns ``success=False`` with a message instead of raising (anchor rule 13).
+Coordinates are always the full global vector q (see :mod:`dynamics.assembly`);
+``coordinate_names`` labels its entries.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+RESULTS_FORMAT = "dynamics-results"
+RESULTS_VERSION = "1.0"
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """One load increment (static) or time step (transient) as it was solved.
+
+    Attributes:
+        index: step number (accepted steps count from 1).
+        parameter: load factor (static) or time [s] (transient).
+        increment: load-factor increment or time step [s].
+        iterations: Newton iterations used.
+        residual: final residual norm (free coordinates).
+        converged: whether Newton converged within the iteration limit.
+    """
+
+    index: int
+    parameter: float
+    increment: float
+    iterations: int
+    residual: float
+    converged: bool
+
+    def __str__(self) -> str:
+        state = "ok" if self.converged else "FAILED"
+        return (f"step {self.index:4d}  at {self.parameter:.6g} (Δ {self.increment:.3g})  "
+                f"{self.iterations:2d} it  |r| = {self.residual:.3e}  {state}")
+
+
+@dataclass(frozen=True)
+class StaticResult:
+    """Equilibria along a load path (Newton with load increments).
+
+    Attributes:
+        success: True if the final load factor was reached.
+        message: what happened, in words.
+        iterations: total Newton iterations.
+        load_factors: (n,) load factors of the accepted equilibria.
+        q: (n, n_q) coordinates of each equilibrium.
+        mu: (n, n_c) Lagrange multipliers (reaction stress resultants of rigid strains).
+        steps: every attempted step, in order.
+        coordinate_names, constraint_names: labels.
+    """
+
+    success: bool
+    message: str
+    iterations: int
+    load_factors: np.ndarray
+    q: np.ndarray
+    mu: np.ndarray
+    steps: tuple[StepReport, ...] = ()
+    coordinate_names: tuple[str, ...] = ()
+    constraint_names: tuple[str, ...] = ()
+
+    @property
+    def final_q(self) -> np.ndarray:
+        """Coordinates of the last converged equilibrium."""
+        return self.q[-1]
+
+    @property
+    def final_mu(self) -> np.ndarray:
+        """Multipliers of the last converged equilibrium."""
+        return self.mu[-1]
+
+
+@dataclass(frozen=True)
+class EigenResult:
+    """Linearized free vibration about one state (SPACAR eig(K0+N0+G0, M0)).
+
+    Attributes:
+        eigenvalues: ω² [rad²/s²], ascending; negative values mean an unstable state.
+        frequencies_hz: sign(ω²)·√|ω²| / 2π [Hz] (negative = unstable, not hidden).
+        modes: (n_q, k) mass-normalized mode shapes in all coordinates (zero where fixed).
+        n_dof: number of degrees of freedom (columns of the null-space basis N).
+        q: the state linearized about.
+        coordinate_names: labels of the rows of ``modes``.
+        n_massless: number of DOFs without inertia (infinite eigenvalues, dropped).
+    """
+
+    eigenvalues: np.ndarray
+    frequencies_hz: np.ndarray
+    modes: np.ndarray
+    n_dof: int
+    q: np.ndarray
+    coordinate_names: tuple[str, ...] = ()
+    n_massless: int = 0
+
+
+@dataclass(frozen=True)
+class TransientResult:
+    """A time history.
+
+    Attributes:
+        success: True if the end time was reached.
+        message: what happened.
+        t: (n,) times [s] of the accepted steps, starting with t0.
+        q, v: (n, n_q) coordinates and velocities.
+        mu: (n, n_c) Lagrange multipliers.
+        constraint_violation: (n,) max |c(q, t)| after each step.
+        steps: every attempted step.
+        counters: numbers of residual evaluations, factorizations, rejected steps.
+        coordinate_names, constraint_names: labels.
+    """
+
+    success: bool
+    message: str
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    mu: np.ndarray
+    constraint_violation: np.ndarray
+    steps: tuple[StepReport, ...] = ()
+    counters: dict = field(default_factory=dict)
+    coordinate_names: tuple[str, ...] = ()
+    constraint_names: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Eigenfrequencies along a static load path (e.g. frequency vs deflection, Fig. 10).
+
+    Attributes:
+        static: the static result.
+        eigen: one EigenResult per equilibrium.
+        parameter: (n,) the quantity plotted on the abscissa (e.g. deflection [rad]).
+        parameter_name: its label with unit.
+    """
+
+    static: StaticResult
+    eigen: tuple[EigenResult, ...]
+    parameter: np.ndarray
+    parameter_name: str = "load factor [-]"
+
+    def frequencies(self, k: int) -> np.ndarray:
+        """(n, k) the first k frequencies [Hz] at every equilibrium (NaN if fewer)."""
+        out = np.full((len(self.eigen), k), np.nan)
+        for i, e in enumerate(self.eigen):
+            m = min(k, len(e.frequencies_hz))
+            out[i, :m] = e.frequencies_hz[:m]
+        return out
+
+
+# ---------------------------------------------------------------------------- output
+def _strings(values) -> np.ndarray:
+    return np.array(list(values), dtype=h5py.string_dtype("utf-8"))
+
+
+def write_hdf5(path: str | Path, result, model_name: str = "") -> Path:
+    """Write a Static/Eigen/Transient/Sweep result to an HDF5 file (SI units)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = RESULTS_FORMAT
+        f.attrs["version"] = RESULTS_VERSION
+        f.attrs["model"] = model_name
+        f.attrs["units"] = "SI: m, kg, s, N, rad; Euler parameters dimensionless"
+        _write_result(f.create_group(type(result).__name__), result)
+    return path
+
+
+def _write_result(g: h5py.Group, result) -> None:
+    if isinstance(result, SweepResult):
+        _write_result(g.create_group("static"), result.static)
+        g["parameter"] = result.parameter
+        g.attrs["parameter_name"] = result.parameter_name
+        g["frequencies_hz"] = result.frequencies(max((len(e.frequencies_hz)
+                                                      for e in result.eigen), default=0))
+        for i, e in enumerate(result.eigen):
+            _write_result(g.create_group(f"eigen/{i:04d}"), e)
+        return
+    for name, value in vars(result).items():
+        if isinstance(value, np.ndarray):
+            g[name] = value
+        elif isinstance(value, bool | int | float | str):
+            g.attrs[name] = value
+        elif name in ("coordinate_names", "constraint_names"):
+            g[name] = _strings(value)
+        elif name == "steps":
+            g["steps"] = np.array([[s.index, s.parameter, s.increment, s.iterations,
+                                    s.residual, s.converged] for s in value], float)
+            g["steps"].attrs["columns"] = "index,parameter,increment,iterations,residual,converged"
+        elif name == "counters":
+            g.attrs["counters_json"] = json.dumps(value)
+
+
+def write_csv(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
+    """Write equal-length 1-D arrays as CSV columns (header = the names, with units)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], float) for n in names])
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for row in data:
+            w.writerow([f"{x:.12g}" for x in row])
+    return path

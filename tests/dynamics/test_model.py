@@ -1,0 +1,69 @@
+"""Model building and validation: clear errors, eliminated coordinates, DOF counts (Sect. 5.1)."""
+
+import numpy as np
+import pytest
+from flexure_models import flexure_model
+from toy_elements import Truss
+
+from dynamics.analyses.eigen import solve_eigen
+from dynamics.api import Mechanism
+from dynamics.assembly import Assembly
+from dynamics.exceptions import ModelError
+from dynamics.model import ElementEntry, Model, Node, StrainKind
+
+I4 = np.array([1.0, 0, 0, 0])
+
+
+def _two_nodes():
+    return (Node(np.zeros(3), I4, "a"), Node(np.array([1.0, 0, 0]), I4, "b"))
+
+
+def test_unconnected_node_is_named():
+    mech = Mechanism()
+    mech.node("a", [0, 0, 0])
+    mech.node("b", [1, 0, 0])
+    mech.node("lonely", [2, 0, 0])
+    mech.element(Truss(0, 1, 1.0))
+    with pytest.raises(ModelError, match="lonely"):
+        mech.build()
+
+
+def test_dangling_element_node():
+    entry = ElementEntry(Truss(0, 5, 1.0), (StrainKind.ELASTIC,), (), {}, "t")
+    with pytest.raises(ModelError, match=r"element 't' refers to node\(s\) \[5\]"):
+        Model(_two_nodes(), (entry,))
+
+
+def test_non_unit_euler_parameters():
+    nodes = (Node(np.zeros(3), np.array([1.0, 0.1, 0, 0]), "a"), _two_nodes()[1])
+    entry = ElementEntry(Truss(0, 1, 1.0), (StrainKind.ELASTIC,), (), {}, "t")
+    with pytest.raises(ModelError, match=r"node 'a'.*unit norm"):
+        Model(nodes, (entry,))
+
+
+def test_elastic_strain_needs_stiffness():
+    entry = ElementEntry(Truss(0, 1, None), (StrainKind.ELASTIC,), (), {}, "t")
+    with pytest.raises(ModelError, match="no stiffness"):
+        Model(_two_nodes(), (entry,))
+
+
+def test_unreferenced_coordinates_are_eliminated():
+    # a truss references positions only: no orientation coordinates, no normalization
+    entry = ElementEntry(Truss(0, 1, 1.0), (StrainKind.ELASTIC,), (), {}, "t")
+    asm = Assembly(Model(_two_nodes(), (entry,)))
+    assert list(asm.free) == [0, 1, 2, 7, 8, 9]
+    assert asm.n_c == 0
+
+
+@pytest.mark.parametrize("kind", ["beam", "se-c"])
+def test_flexure_has_24_dofs(kind):
+    """Sect. 5.1: four beams or four SE-C superelements + spherical joint + L-link: 24 DOFs."""
+    model, _ = flexure_model(kind)
+    assert solve_eigen(model).n_dof == 24
+
+
+def test_flexure_with_shared_warping_has_27_dofs():
+    """SE-CW: 5 warping coordinates shared between neighbours, the two end ones fixed."""
+    model, _ = flexure_model("se-cw")
+    assert model.n_eta == 5
+    assert solve_eigen(model).n_dof == 27
