@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -17,7 +18,7 @@ from scipy.optimize import brentq
 pytest.importorskip("gmsh")
 
 from dynamics.exceptions import MeshError
-from meshes import block, component, sheet_flexure
+from meshes import block, component, open_tube, sheet_flexure
 from meshes.__main__ import main as cli_main
 
 REL = 1e-9  # meshes of flat faces are exact; Gauss quadrature leaves round-off only
@@ -60,11 +61,24 @@ def _component_coarse(path: Path):
     return info, expected, 1e-5
 
 
+def _tube(path: Path, cell: str):
+    r, t, slit, l_a, l_b = 0.02, 0.002, 30.0, 0.06, 0.04
+    info = open_tube.build(
+        path, r_outer=r, t=t, slit_angle_deg=slit, l_A=l_a, l_B=l_b, cell=cell, element_size=0.008
+    )
+    # Annular sector (π − α)(r_o² − r_i²), α = 15°, independent of open_tube.section_area.
+    area = (math.pi - math.pi / 12) * (r**2 - (r - t) ** 2)
+    expected = {"A": area * l_a, "B": area * l_b, "p": area, "q": area, "AB": area}
+    return info, expected, 1e-4  # arcs of a coarse P2 mesh: O(h^4) chord error
+
+
 CASES = {
     "block_tet": _block_tet,
     "block_hex_sections": _block_hex_sections,
     "flexure_coarse": _flexure_coarse,
     "component_coarse": _component_coarse,
+    "tube_hex": lambda path: _tube(path, "hex"),
+    "tube_tet": lambda path: _tube(path, "tet"),
 }
 
 
@@ -163,6 +177,31 @@ def test_dolfinx_reads_groups_serial(built, name):
     measures = dolfinx_io.group_measures(data)
     for group, value in expected.items():
         assert measures[group] == pytest.approx(value, rel=rel), group
+
+
+@pytest.mark.petsc
+@pytest.mark.parametrize("name", ["block_hex_sections", "flexure_coarse", "tube_hex", "tube_tet"])
+def test_cut_surfaces_are_interior_facets(built, name):
+    # A conforming mesh shares the cut's nodes: DOLFINx sees interior facets there (dS), and
+    # the two sections' cells meet (no duplicate surface that ds would pick up).
+    import dolfinx
+    import ufl
+
+    from meshes import dolfinx_io
+
+    info, expected, rel = built[name]
+    data = dolfinx_io.load(info.path)
+    one = dolfinx.fem.Constant(data.mesh, 1.0)
+    for group in expected:
+        if info.groups[group][0] != 2 or group in ("p", "q"):
+            continue
+        tag = info.tag(group)
+        dS = ufl.dS(domain=data.mesh, subdomain_data=data.facet_tags)(tag)
+        ds = ufl.ds(domain=data.mesh, subdomain_data=data.facet_tags)(tag)
+        interior = dolfinx.fem.assemble_scalar(dolfinx.fem.form(one("+") * dS))
+        exterior = dolfinx.fem.assemble_scalar(dolfinx.fem.form(one * ds))
+        assert interior == pytest.approx(expected[group], rel=rel), group
+        assert exterior == 0.0, group
 
 
 @pytest.mark.petsc
