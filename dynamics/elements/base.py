@@ -84,3 +84,7 @@ class Element(ABC):
     def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:
         """Generalized force of a uniform gravity field g (3,) [m/s²] on the element's mass."""
         return np.zeros(self.n_x)
+
+    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:
+        """Potential V of gravity [J], with gravity_force = −∂V/∂x_e (0 for no mass)."""
+        return 0.0

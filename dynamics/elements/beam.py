@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynamics.elements.beam_matrices import consistent_mass
+from dynamics.elements.corotational_gravity import CorotationalGravity
 from dynamics.elements.corotational_mass import CorotationalInertia
 from dynamics.elements.cross_section import CrossSection
 from dynamics.elements.two_node import TwoNodeElement, chord_frame
@@ -85,7 +86,9 @@ class Beam(TwoNodeElement):
         self.material = material
         self.section = section
         self._S = beam_stiffness(l0, material, section, shear)
-        self.inertia = CorotationalInertia(R0, consistent_mass(l0, material.rho, section))
+        M_bar = consistent_mass(l0, material.rho, section)
+        self.inertia = CorotationalInertia(R0, M_bar)
+        self.gravity = CorotationalGravity(R0, M_bar, l0)
 
     def stiffness(self) -> np.ndarray:  # noqa: D102
         return self._S.copy()
@@ -97,4 +100,7 @@ class Beam(TwoNodeElement):
         return self.inertia.velocity_forces(x, xd)
 
     def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.inertia.gravity_force(x, g)
+        return self.gravity.force(x, g)
+
+    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:  # noqa: D102
+        return self.gravity.potential(x, g)

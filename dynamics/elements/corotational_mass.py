@@ -20,8 +20,10 @@ C = diag(1, −1, −1, −1), Rrᵀ a = R(Cλr) a):
 Gravity (uniform acceleration g): a rigid translation t of μ̄ is (t, 0, t, 0), so the
 consistent generalized force is [B; I]ᵀ M̄ {t_g, 0, t_g, 0, 0} with t_g = R0ᵀ Rrᵀ g,
 the local components of g in the frame used for translations.  It is exact (resultant
-m g at the centre of mass) for a rigid body; for a deformed element it is the linear
-superelement's load carried by the co-rotational frame.
+m g at the centre of mass) for a rigid body, but it is not the gradient of a potential
+(its Jacobian is not symmetric); the elements use the conservative
+:mod:`dynamics.elements.corotational_gravity`, which equals it at every undeformed
+configuration.
 
 All expressions are exact functions of the full x (off the unit sphere, Λ̄ is used
 as written and λr is normalized), so they agree with finite differences in every
@@ -115,8 +117,8 @@ class CorotationalInertia:
         h[14:] = self._Mme.T @ bdx
         return h
 
-    def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:
-        """[B; I]ᵀ M̄ {t_g, 0, t_g, 0, 0} with t_g = R0ᵀ Rrᵀ g."""
+    def consistent_gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:
+        """[B; I]ᵀ M̄ {t_g, 0, t_g, 0, 0} with t_g = R0ᵀ Rrᵀ g (not a gradient field)."""
         lam_r, _ = _average(x)
         t_g = self.R0.T @ rotation_matrix(lam_r).T @ np.asarray(g, float)
         load = self._Q @ t_g

@@ -62,6 +62,9 @@ class PointMass(Element):
         h[3:] = 4.0 * lambda_bar_matrix(xd[3:7]).T @ self.inertia @ omega
         return h
 
+    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:  # noqa: D102
+        return float(-self.mass * np.asarray(g, float) @ x[:3])
+
     def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:  # noqa: D102
         f = np.zeros(7)
         f[:3] = self.mass * np.asarray(g, float)

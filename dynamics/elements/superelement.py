@@ -7,7 +7,9 @@ g = (ε, η̄) with ε of Eq. (14b) (first order, as in the paper), so
 
 stiffness S = [A; I]ᵀ S̄ [A; I] (Eq. 20) from the file; mass M(x) = [B; I]ᵀ M̄ [B; I]
 (Eq. 31) and the velocity forces h (Eq. 35b) of
-:mod:`dynamics.elements.corotational_mass`; gravity: the consistent load of M̄.
+:mod:`dynamics.elements.corotational_mass`; gravity: the conservative co-rotational
+potential of :mod:`dynamics.elements.corotational_gravity` (equal to the consistent
+load [B; I]ᵀ M̄ {t_g, 0, t_g, 0, 0} at undeformed configurations).
 
 Placement.  The model gives the node positions r^p, r^q; |r^q − r^p| must equal the
 file's l0 (relative 1e-6).  R0 (Eq. 12) is
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dynamics.elements.corotational_gravity import CorotationalGravity
 from dynamics.elements.corotational_mass import CorotationalInertia
 from dynamics.elements.two_node import TwoNodeElement
 from dynamics.exceptions import ModelError
@@ -91,6 +94,7 @@ class Superelement(TwoNodeElement):
         self.eta_kinds = tuple(data.eta_kinds)
         self._S = data.S
         self.inertia = CorotationalInertia(R0, data.M_bar)
+        self.gravity = CorotationalGravity(R0, data.M_bar, data.l0)
 
     @classmethod
     def from_file(cls, nodes, path, r_p, r_q, y_axis=None, name: str | None = None):
@@ -142,4 +146,7 @@ class Superelement(TwoNodeElement):
         return self.inertia.velocity_forces(x, xd)
 
     def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.inertia.gravity_force(x, g)
+        return self.gravity.force(x, g)
+
+    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:  # noqa: D102
+        return self.gravity.potential(x, g)

@@ -9,6 +9,7 @@ M̄ (Eq. 11) is the consistent mass.
 """
 
 import numpy as np
+import scipy.linalg
 
 from dynamics.superelement_file import MU_E_INDEX, InterfaceTrace, SuperelementData
 
@@ -79,3 +80,38 @@ def beam_superelement(L, E, G, rho, A, I_y, I_z, J, r_p=(0.0, 0.0, 0.0), R0=None
         eta_names=tuple(e[0] for e in extra), eta_kinds=tuple(e[1] for e in extra),
         traces=traces, normal_frequencies_hz=np.full(n_normal, 100.0),
         provenance={"source": "tests/dynamics/beam_superelement.py"})
+
+
+def craig_bampton_bar(L, E, G, rho, A, I_y, I_z, J, n_elements=4, n_modes=2, R0=None):
+    """Craig–Bampton superelement of a bar of ``n_elements`` beam elements (Eqs. 1-11).
+
+    Boundary: the end nodes (μ̄); η̄: the first ``n_modes`` fixed-interface modes, which
+    couple to μ̄ through M̄.  The constraint modes contain the rigid-body modes exactly.
+    """
+    R0 = np.eye(3) if R0 is None else np.asarray(R0, float)
+    n = 6 * (n_elements + 1)
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    Ke, Me = beam_matrices(L / n_elements, E, G, rho, A, I_y, I_z, J)
+    for e in range(n_elements):
+        idx = np.arange(6 * e, 6 * e + 12)
+        K[np.ix_(idx, idx)] += Ke
+        M[np.ix_(idx, idx)] += Me
+    b = np.r_[0:6, n - 6:n]
+    i = np.r_[6:n - 6]
+    V = np.zeros((n, 12))
+    V[b, :] = np.eye(12)
+    V[i, :] = -np.linalg.solve(K[np.ix_(i, i)], K[np.ix_(i, b)])
+    w2, modes = scipy.linalg.eigh(K[np.ix_(i, i)], M[np.ix_(i, i)])
+    W = np.zeros((n, n_modes))
+    W[i, :] = modes[:, :n_modes]
+    basis_e = np.column_stack([V[:, MU_E_INDEX], W])
+    basis = np.column_stack([V, W])
+    S_bar = basis_e.T @ K @ basis_e
+    M_bar = basis.T @ M @ basis
+    return SuperelementData(
+        l0=L, r_p=np.zeros(3), r_q=L * R0[:, 0], R0=R0, S_bar=0.5 * (S_bar + S_bar.T),
+        M_bar=0.5 * (M_bar + M_bar.T),
+        eta_names=tuple(f"normal_{k + 1}" for k in range(n_modes)),
+        eta_kinds=("normal",) * n_modes,
+        normal_frequencies_hz=np.sqrt(w2[:n_modes]) / (2 * np.pi),
+        provenance={"source": "tests/dynamics/beam_superelement.py (Craig-Bampton)"})

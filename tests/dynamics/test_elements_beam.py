@@ -239,6 +239,20 @@ def test_gravity_on_a_rigid_beam_is_mg_at_the_centre():
     assert np.allclose(moment, np.cross(r_c, m * g), rtol=1e-10, atol=1e-12 * m * 10)
 
 
+def test_gravity_is_the_gradient_of_its_potential():
+    beam = make_beam()
+    x = local_deformation_state(beam, 0.1 * beam.l0 * RNG.normal(size=6),
+                                (RNG.normal(size=3), random_unit_lambda(RNG)))
+    g = np.array([0.0, -3.0, -9.81])
+    fd = -fd_jacobian(lambda y: np.array([beam.gravity_potential(y, g)]), x)[0]
+    assert_close(beam.gravity_force(x, g), fd, 1e-8, "gravity vs −∂V/∂x")
+    # rigid pose: V = −m g·r_c with r_c the midpoint
+    x = rigid_state(beam)
+    m = STEEL.rho * SECTION.A * beam.l0
+    assert beam.gravity_potential(x, g) == pytest.approx(-m * g @ (0.5 * (x[:3] + x[7:10])),
+                                                         rel=1e-12)
+
+
 def test_cross_sections():
     # Saint-Venant torsion J = β a b³ of an a × b rectangle (b short side); β tabulated in
     # Timoshenko & Goodier, Theory of Elasticity, 3rd ed., Table 8 (3 digits)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from beam_superelement import beam_superelement
+from beam_superelement import beam_superelement, craig_bampton_bar
 from element_checks import (
     assert_close,
     fd_jacobian,
@@ -204,3 +204,60 @@ def test_file_round_trip_and_traces(tmp_path):
                        np.linalg.norm(local.displacements, axis=1))
     with pytest.raises(ModelError, match="mode_1"):
         se.trace_in_model("mode_1")
+
+
+def with_mass(base, M_bar):
+    return SuperelementData(l0=base.l0, r_p=base.r_p, r_q=base.r_q, R0=base.R0,
+                            S_bar=base.S_bar, M_bar=M_bar, eta_names=base.eta_names,
+                            eta_kinds=base.eta_kinds, traces=base.traces,
+                            normal_frequencies_hz=base.normal_frequencies_hz)
+
+
+def cb_bar():
+    return craig_bampton_bar(L, MAT.E, MAT.G, MAT.rho, SEC.A, SEC.I_y, SEC.I_z, SEC.J,
+                             n_elements=4, n_modes=2, R0=FILE_R0)
+
+
+@pytest.mark.parametrize("kind", ["beam", "craig-bampton", "random"])
+def test_gravity_is_the_gradient_of_its_potential(kind):
+    base = bar(EXTRA)
+    data = {"beam": base, "craig-bampton": cb_bar(),
+            "random": with_mass(base, spd_mass(15, np.random.default_rng(4)))}[kind]
+    se, _, _ = placed(data)
+    g = np.array([0.5, -2.0, -9.81])
+    x = random_state(se, deform=0.1)
+    x[3:7] *= 1.05   # the potential is a function of the full x
+    fd = -fd_jacobian(lambda y: np.array([se.gravity_potential(y, g)]), x)[0]
+    assert_close(se.gravity_force(x, g), fd, 1e-8, "gravity vs −∂V/∂x")
+    f = se.gravity_force(x, g)
+    assert np.allclose(f[:3] + f[7:10], se.gravity.mass * g, rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["beam", "craig-bampton"])
+def test_gravity_equals_the_consistent_load_when_undeformed(kind):
+    """For a rigid-body-consistent M̄: −∂V/∂x = [B; I]ᵀ M̄ {t_g, 0, t_g, 0, 0} at ε = η̄ = 0."""
+    data = bar(EXTRA) if kind == "beam" else cb_bar()
+    se, _, _ = placed(data)
+    g = np.array([0.5, -2.0, -9.81])
+    x = random_state(se)
+    f = se.gravity_force(x, g)
+    assert_close(f, se.inertia.consistent_gravity_force(x, g), 1e-12, "undeformed")
+    if kind == "craig-bampton":
+        assert np.abs(f[14:]).max() > 1e-3 * np.abs(f[:3]).max()   # modes carry gravity load
+
+
+def test_craig_bampton_superelement_has_exact_rigid_body_energy():
+    se, _, _ = placed(cb_bar())
+    x = random_state(se)
+    v, w = RNG.normal(size=3), RNG.normal(size=3)
+    xd = np.concatenate([v + np.cross(w, x[:3]), rot.tangent_basis(x[3:7]) @ w,
+                         v + np.cross(w, x[7:10]), rot.tangent_basis(x[10:14]) @ w, [0, 0]])
+    m = MAT.rho * SEC.A * L
+    frame = rot.rotation_matrix(x[3:7]) @ se.R0
+    J_c = frame @ np.diag([MAT.rho * (SEC.I_y + SEC.I_z) * L, MAT.rho * SEC.I_y * L + m * L**2 / 12,
+                           MAT.rho * SEC.I_z * L + m * L**2 / 12]) @ frame.T
+    v_c = v + np.cross(w, 0.5 * (x[:3] + x[7:10]))
+    T = 0.5 * xd @ se.mass_matrix(x) @ xd
+    assert T == pytest.approx(0.5 * m * v_c @ v_c + 0.5 * w @ J_c @ w, rel=1e-10)
+    xd2 = RNG.normal(size=se.n_x)
+    assert_close(se.velocity_forces(x, xd2), lagrange_h(se, x, xd2), 1e-6, "h (coupled M̄)")
