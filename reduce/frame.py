@@ -2,7 +2,7 @@
 
 ēX points from boundary node p to q.  ēY is the user's ``y_axis`` or, by default,
 SPACAR's rule: the global unit vector along the smallest |component| of ēX (the
-first such axis on ties), orthogonalised against ēX.  ēZ = ēX × ēY.  R0 has the
+first one on a tie within :data:`TIE_TOL`), orthogonalised against ēX.  ēZ = ēX × ēY.  R0 has the
 three vectors as columns (global components), so local components are Rᵀ(x − r_p).
 """
 
@@ -11,6 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from reduce.errors import InterfaceError, SpecError
+
+#: Components of ēX closer than this to the smallest one count as tied (SPACAR rule).
+TIE_TOL = 1e-9
 
 
 def local_frame(r_p: np.ndarray, r_q: np.ndarray,
@@ -23,7 +26,10 @@ def local_frame(r_p: np.ndarray, r_q: np.ndarray,
     ex = chord / l0
     if y_axis is None:
         y = np.zeros(3)
-        y[int(np.argmin(np.abs(ex)))] = 1.0
+        # ties (within round-off, e.g. ēX = (1, 1e-17, -2e-17)) go to the first axis, so
+        # the choice does not depend on the summation order (number of ranks)
+        small = np.abs(ex) <= np.abs(ex).min() + TIE_TOL
+        y[int(np.flatnonzero(small)[0])] = 1.0
     else:
         y = np.asarray(y_axis, float) / np.linalg.norm(y_axis)
     y = y - (y @ ex) * ex

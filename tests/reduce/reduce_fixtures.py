@@ -53,7 +53,7 @@ def gmsh_box(path: Path, L=0.1, h=0.02, b=0.01, size=0.01) -> Path:
         gmsh.model.add("box")
         gmsh.model.occ.addBox(0, 0, 0, L, h, b)
         gmsh.model.occ.synchronize()
-        eps = 1e-9
+        eps = 1e-3 * min(L, h, b)
         p = gmsh.model.getEntitiesInBoundingBox(-eps, -eps, -eps, eps, h + eps, b + eps, 2)
         q = gmsh.model.getEntitiesInBoundingBox(L - eps, -eps, -eps, L + eps, h + eps, b + eps, 2)
         y0 = gmsh.model.getEntitiesInBoundingBox(-eps, -eps, -eps, L + eps, eps, b + eps, 2)

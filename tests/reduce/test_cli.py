@@ -1,0 +1,161 @@
+"""The command line and bad input: one clear message, exit status 2, no traceback."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from reduce_fixtures import box_mesh, gmsh_box, spec_dict, write_spec
+
+from dynamics import superelement_file
+from reduce.errors import InterfaceError, MeshError, SpecError
+from reduce.reductor import reduce_component
+from reduce.spec import load_spec, spec_from_dict
+
+pytestmark = pytest.mark.petsc
+
+L = 0.1
+
+
+def run_cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "reduce", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def msh(tmp_path_factory):
+    return gmsh_box(tmp_path_factory.mktemp("mesh") / "box.msh", L=L, size=0.01)
+
+
+def test_cli_writes_the_file_and_a_json_summary(tmp_path, msh):
+    spec = write_spec(tmp_path / "c.toml", str(msh), """
+[interface.q.plane]
+[modes]
+normal = 2
+[output]
+file = "out/se.h5"
+modes_file = "out/modes.bp"
+""".replace("[interface.q.plane]\n", ""))
+    res = run_cli(spec, "--json", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    out = tmp_path / "out" / "se.h5"
+    assert summary["output"] == str(out)
+    assert summary["n_dofs"] > 0
+    assert len(summary["normal_frequencies_hz"]) == 2
+    assert {"factorization", "constraint_modes", "normal_modes"} <= set(summary["timings_s"])
+    assert "factorization" in res.stderr  # progress with times on stderr
+    data = superelement_file.read(out)
+    assert data.eta_names == ("normal_1", "normal_2")
+    assert data.provenance["mesh"]["sha256"]
+    assert data.provenance["software"]["dolfinx"]
+    assert (tmp_path / "out" / "modes.bp").is_dir()
+    assert np.allclose(data.normal_frequencies_hz, summary["normal_frequencies_hz"])
+
+
+def test_output_option_overrides_the_spec(tmp_path, msh):
+    spec = write_spec(tmp_path / "c.toml", str(msh))
+    res = run_cli(spec, "--output", tmp_path / "x.h5", "--quiet", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr == ""
+    assert superelement_file.read(tmp_path / "x.h5").n_eta == 0
+
+
+@pytest.mark.parametrize("body, message", [
+    ("[interface.q]\ngroup = \"nowhere\"", "no facet physical group named 'nowhere'"),
+    ("[[material]]\ngroup = \"solid\"\nE = -1.0\nnu = 0.3\nrho = 1.0", "E must be positive"),
+    ("[modes]\nnormal = 2\ncolour = \"red\"", "unknown key(s) ['colour'] in [modes]"),
+])
+def test_bad_input_gives_one_line_and_status_2(tmp_path, msh, body, message):
+    text = write_spec(tmp_path / "c.toml", str(msh)).read_text()
+    if body.startswith("[interface.q]"):
+        text = text.replace('[interface.q]\ngroup = "q"', body)
+    elif body.startswith("[[material]]"):
+        text = text.replace('E = 2.1e11', 'E = -1.0')
+    else:
+        text += body
+    (tmp_path / "c.toml").write_text(text)
+    res = run_cli(tmp_path / "c.toml", cwd=tmp_path)
+    assert res.returncode == 2
+    assert "Traceback" not in res.stderr
+    assert message in res.stderr
+    errors = [line for line in res.stderr.splitlines() if line.startswith("reduce: error")]
+    assert len(errors) == 1 and res.stderr.strip().splitlines()[-1] == errors[0]
+
+
+def test_missing_spec_file(tmp_path):
+    res = run_cli(tmp_path / "none.toml", cwd=tmp_path)
+    assert res.returncode == 2 and "cannot read the spec file" in res.stderr
+
+
+# --------------------------------------------------------------- API-level bad input
+@pytest.mark.parametrize("change, message", [
+    (lambda d: d["material"][0].update(nu=0.5), "nu must lie in (-1, 0.5)"),
+    (lambda d: d["material"][0].update(rho=0.0), "rho must be positive"),
+    (lambda d: d["material"][0].pop("E"), "material[0].E is required"),
+    (lambda d: d["interface"]["p"].update(plane={"point": [0, 0, 0], "normal": [1, 0, 0]}),
+     "exactly one of 'group' and 'plane'"),
+    (lambda d: d["interface"].pop("q"), "[interface.q] is required"),
+    (lambda d: d.update(frame={"y_axis": [0, 0]}), "frame.y_axis must be a list of 3"),
+    (lambda d: d["modes"].update(normal=-1), "modes.normal must be a non-negative"),
+    (lambda d: d.update(mesh={"element": "P7"}), "mesh.element must be one of"),
+    (lambda d: d.update(extra={}), "unknown key(s) ['extra'] in [spec]"),
+])
+def test_nonsense_values_are_rejected(change, message):
+    d = spec_dict()
+    change(d)
+    with pytest.raises(SpecError, match=None) as exc:
+        spec_from_dict(d)
+    assert message in str(exc.value)
+
+
+def test_missing_material_names_the_volume_group():
+    cm = box_mesh(L, 0.02, 0.01, [8, 2, 2])
+    tags = cm.cell_tags
+    values = tags.values.copy()
+    values[: len(values) // 2] = 7
+    import dolfinx
+
+    ct = dolfinx.mesh.meshtags(cm.mesh, 3, tags.indices, values)
+    from reduce.mesh import from_tags
+
+    cm2 = from_tags(cm.mesh, ct, cm.facet_tags, {**cm.groups, "flange": (3, 7)})
+    with pytest.raises(MeshError, match=r"volume group\(s\) \['flange'\]"):
+        reduce_component(spec_dict(), mesh=cm2, write=False)
+
+
+def test_missing_material_group():
+    d = spec_dict()
+    d["material"][0]["group"] = "steel_part"
+    with pytest.raises(MeshError, match="no volume physical group named 'steel_part'"):
+        reduce_component(d, mesh=box_mesh(L, 0.02, 0.01, [8, 2, 2]), write=False)
+
+
+def test_empty_interface():
+    d = spec_dict()
+    d["interface"]["q"] = {"plane": {"point": [5 * L, 0, 0], "normal": [1, 0, 0]}}
+    with pytest.raises(InterfaceError, match=r"interface q .* contains no facets"):
+        reduce_component(d, mesh=box_mesh(L, 0.02, 0.01, [8, 2, 2]), write=False)
+
+
+def test_touching_interfaces(tmp_path, msh):
+    spec = load_spec(write_spec(tmp_path / "c.toml", str(msh)))
+    d = spec_dict()
+    d["mesh"] = {"file": str(msh)}
+    d["interface"]["q"] = {"group": "side"}
+    with pytest.raises(InterfaceError, match="interfaces p and q touch"):
+        reduce_component(d, write=False)
+    assert spec.mesh.file == msh.resolve()
+
+
+def test_non_planar_interface_with_warping():
+    d = spec_dict(warping=(False, True))
+    # all boundary facets within 0.3 L of the end: the end face plus strips of the sides
+    d["interface"]["q"] = {"plane": {"point": [L, 0, 0], "normal": [1, 0, 0], "tol": 0.3 * L},
+                           "warping": True}
+    with pytest.raises(InterfaceError, match="interface q is not planar"):
+        reduce_component(d, mesh=box_mesh(L, 0.02, 0.01, [10, 2, 2]), write=False)
+    d["interface"]["q"]["warping"] = False  # without warping a curved interface is fine
+    r = reduce_component(d, mesh=box_mesh(L, 0.02, 0.01, [10, 2, 2]), write=False)
+    assert r.checks["rigid_field_error"] < 1e-9
