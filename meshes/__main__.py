@@ -11,6 +11,7 @@ import dataclasses
 import importlib
 import inspect
 import json
+import re
 import sys
 import typing
 from pathlib import Path
@@ -19,21 +20,45 @@ from dynamics.exceptions import MeshError
 from meshes import GEOMETRIES
 
 
+def _arg_help(doc: str) -> dict[str, str]:
+    """Parameter descriptions from the ``Args:`` section of a (dedented) Google docstring."""
+    helps: dict[str, str] = {}
+    lines = doc.split("Args:", 1)[1].splitlines() if "Args:" in doc else []
+    current = None
+    for line in lines[1:]:
+        if line and not line[0].isspace():
+            break  # the next section, e.g. "Returns:"
+        match = re.match(r"^ {4}(\w+): (.*)$", line)
+        if match:
+            current = match.group(1)
+            helps[current] = match.group(2)
+        elif current and line.strip():
+            helps[current] += " " + line.strip()
+    return helps
+
+
 def _parser_for(name: str, build) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=f"python -m meshes {name}", description=build.__doc__)
+    doc = inspect.getdoc(build) or ""
+    parser = argparse.ArgumentParser(
+        prog=f"python -m meshes {name}",
+        description=doc.splitlines()[0] if doc else None,
+        argument_default=argparse.SUPPRESS,
+    )
     parser.add_argument("--out", type=Path, required=True, help="output .msh file")
+    helps = _arg_help(doc)
     hints = typing.get_type_hints(build)
     for param in inspect.signature(build).parameters.values():
         if param.kind is not inspect.Parameter.KEYWORD_ONLY:
             continue
         flag = "--" + param.name.replace("_", "-")
         hint = hints.get(param.name)
+        text = f"{helps.get(param.name, '')} (default: {param.default})"
         if hint is bool:
-            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=param.default)
+            parser.add_argument(flag, action=argparse.BooleanOptionalAction, help=text)
         elif _is_sequence(hint):
-            parser.add_argument(flag, type=int, nargs=3, default=param.default)
+            parser.add_argument(flag, type=int, nargs=3, help=text)
         else:
-            parser.add_argument(flag, type=_scalar_type(hint), default=param.default)
+            parser.add_argument(flag, type=_scalar_type(hint), help=text)
     return parser
 
 
