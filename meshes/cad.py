@@ -28,7 +28,7 @@ from pathlib import Path
 import gmsh
 import numpy as np
 
-from meshes import cad_gmsh
+from meshes import cad_gmsh, cad_hex
 from meshes.cad_errors import CadError
 from meshes.cad_gmsh import UNITS, InterfaceRefinement
 from meshes.cad_select import (
@@ -66,7 +66,9 @@ INTERFACE_TAGS = {"p": 1, "q": 2}
 #: Bumped whenever a change here changes the mesh written for the same options (cache key).
 MESHER_VERSION = "1"
 _DOF_TOL = 0.1  # stop iterating the size when the DOF count is this close to the target
-_DOFS_PER_VOLUME = 36.0  # 3 · P2 nodes per h³ of a regular tet mesh, to start the iteration
+# 3 · P2 nodes per h³ of a regular mesh, to start the size iteration
+_DOFS_PER_VOLUME = {"tet": 36.0, "hex": 24.0}
+CELLS = ("tet", "hex")
 
 
 @dataclass(frozen=True)
@@ -150,6 +152,7 @@ class _Options:
     size: float | None
     target_dofs: int | None
     order: int
+    cell: str
     refinement: InterfaceRefinement | None
     materials: Mapping | None
     heal: bool
@@ -165,6 +168,10 @@ class _Options:
             raise CadError(f"target_dofs must be positive, got {self.target_dofs!r}")
         if self.order not in (1, 2):
             raise CadError(f"order must be 1 or 2, got {self.order!r}")
+        if self.cell not in CELLS:
+            raise CadError(f"cell must be one of {CELLS}, got {self.cell!r}")
+        if self.cell == "hex" and self.refinement is not None:
+            raise CadError("refine_near_interfaces needs cell='tet' (hexahedra are structured)")
 
 
 def _options(**kwargs) -> _Options:
@@ -183,6 +190,7 @@ def mesh_cad(
     size: float | None = None,
     target_dofs: int | None = None,
     order: int = 2,
+    cell: str = "tet",
     refine_near_interfaces: InterfaceRefinement | float | None = None,
     materials: Mapping | None = None,
     heal: bool = True,
@@ -202,7 +210,9 @@ def mesh_cad(
         size: element size in metres, or
         target_dofs: the wanted number of DOFs, 3 × nodes; the size is iterated to within 10 %
             (at most `max_iterations` meshes, then the closest one is kept).
-        order: element order, 2 (quadratic tetrahedra, default) or 1.
+        order: element order, 2 (quadratic, default) or 1.
+        cell: "tet" (default) or "hex": structured hexahedra (27-node at order 2), possible
+            only when every solid is a topological hexahedron (six four-sided faces).
         refine_near_interfaces: an `InterfaceRefinement`, or its size ratio as a number.
         materials: {solid index or CAD name: material}; one volume group per material.
             Default: one group "solid<i>" per solid.
@@ -225,6 +235,7 @@ def mesh_cad(
         size=size,
         target_dofs=target_dofs,
         order=order,
+        cell=cell,
         refine_near_interfaces=refine_near_interfaces,
         materials=materials,
         heal=heal,
@@ -240,6 +251,8 @@ def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
     gmsh_options, unit = cad_gmsh.import_options(path, opts.unit, opts.heal)
     with cad_gmsh.gmsh_session({**cad_gmsh.MESH_OPTIONS, **gmsh_options}):
         solids = cad_gmsh.import_cad(path, opts.heal)
+        if opts.cell == "hex":
+            cad_hex.check_hexahedral(solids)
         chosen = select_interfaces(opts.interfaces)
         groups = cad_gmsh.volume_groups(solids, opts.materials)
         size, iterations = _mesh_at_size(opts, [t for r in chosen.values() for t in r.faces])
@@ -247,8 +260,13 @@ def _mesh(path: Path, out: Path, opts: _Options) -> CadMeshResult:
         _write(out)
         quality = _quality(opts.poor_sicn)
         if quality.min_sj <= 0.0 or quality.n_poor:
-            logger.warning("%s: %d elements with SICN < %g, min scaled Jacobian %.3g", path,
-                           quality.n_poor, opts.poor_sicn, quality.min_sj)
+            logger.warning(
+                "%s: %d elements with SICN < %g, min scaled Jacobian %.3g",
+                path,
+                quality.n_poor,
+                opts.poor_sicn,
+                quality.min_sj,
+            )
         return CadMeshResult(
             source=str(path),
             msh=str(out),
@@ -274,14 +292,16 @@ def _mesh_at_size(opts: _Options, faces: list[int]) -> tuple[float, list[tuple[f
         threshold = cad_gmsh.add_refinement(faces, opts.refinement)[1]
 
     def dofs(h: float) -> int:
-        n = 3 * cad_gmsh.generate(h, opts.order, opts.refinement, threshold)
+        n = 3 * cad_gmsh.generate(
+            h, opts.order, opts.refinement, threshold, hexahedra=opts.cell == "hex"
+        )
         logger.info("element size %.4g m: %d DOFs", h, n)
         return n
 
     if opts.size is not None:
         return opts.size, [(opts.size, dofs(opts.size))]
     volume = sum(gmsh.model.occ.getMass(3, t) for _, t in gmsh.model.getEntities(3))
-    h = (_DOFS_PER_VOLUME * volume / opts.target_dofs) ** (1.0 / 3.0)
+    h = (_DOFS_PER_VOLUME[opts.cell] * volume / opts.target_dofs) ** (1.0 / 3.0)
     history: list[tuple[float, int]] = []
     for _ in range(opts.max_iterations):
         history.append((h, dofs(h)))

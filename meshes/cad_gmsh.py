@@ -16,6 +16,7 @@ from pathlib import Path
 import gmsh
 import numpy as np
 
+from meshes import cad_hex
 from meshes.cad_errors import CadError
 
 logger = logging.getLogger(__name__)
@@ -44,6 +45,7 @@ MESH_OPTIONS = {
     "Mesh.MeshSizeExtendFromBoundary": 1,
     "Mesh.ElementOrder": 1,
     "Mesh.HighOrderOptimize": 2,
+    "Mesh.SecondOrderIncomplete": 0,
 }
 _IGES_UNIT_FLAGS = {1: "in", 2: "mm", 4: "ft", 6: "m", 10: "cm", 11: "um"}
 # healing on import; sewing is left out because it merges touching solids into one shell (it is
@@ -295,10 +297,20 @@ def add_refinement(faces: list[int], refinement: InterfaceRefinement) -> tuple[i
 
 
 def generate(
-    size: float, order: int, refinement: InterfaceRefinement | None, threshold: int | None
+    size: float,
+    order: int,
+    refinement: InterfaceRefinement | None,
+    threshold: int | None,
+    hexahedra: bool = False,
 ) -> int:
-    """Mesh the model with element size `size` (m) and element order `order`; the node count."""
+    """Mesh the model with element size `size` (m) and element order `order`; the node count.
+
+    With `hexahedra` the solids are meshed as transfinite volumes (`meshes.cad_hex`), into
+    27-node hexahedra at order 2.
+    """
     gmsh.model.mesh.clear()
+    if hexahedra:
+        cad_hex.set_transfinite(size)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     if refinement is not None:
         field = gmsh.model.mesh.field

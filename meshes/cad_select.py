@@ -311,8 +311,10 @@ def _select_one(name: str, spec: Interface) -> InterfaceReport:
         raise CadError(f"interface {name!r}: no face found for {spec.select!r}")
     inner = [t for t in tags if len(gmsh.model.getAdjacencies(2, t)[0]) > 1]
     if inner:
-        raise CadError(f"interface {name!r}: face(s) {inner} lie between two solids; an "
-                       "interface must be on the outer surface of the part")
+        raise CadError(
+            f"interface {name!r}: face(s) {inner} lie between two solids; an "
+            "interface must be on the outer surface of the part"
+        )
     groups = _components(tags)
     if len(groups) > 1:
         raise CadError(

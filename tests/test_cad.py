@@ -119,8 +119,10 @@ def _two_blocks(occ):
 def _bar_ends():
     """Interfaces p, q on the two end faces of the bar (in m)."""
     L, b, h = (x * MM for x in BAR)
-    return {"p": FaceAtPoint((0.0, b / 2, h / 2), TOL),
-            "q": FacesInPlane((L, 0.0, 0.0), (1.0, 0.0, 0.0), TOL)}
+    return {
+        "p": FaceAtPoint((0.0, b / 2, h / 2), TOL),
+        "q": FacesInPlane((L, 0.0, 0.0), (1.0, 0.0, 0.0), TOL),
+    }
 
 
 @pytest.fixture(scope="module")
@@ -140,8 +142,13 @@ def cad_dir(tmp_path_factory) -> Path:
 
 
 def test_bar_in_mm_volume_in_cubic_metres(cad_dir, tmp_path):
-    res = mesh_cad(cad_dir / "bar.step", unit="mm", size=4 * MM, interfaces=_bar_ends(),
-                   out=tmp_path / "bar.msh")
+    res = mesh_cad(
+        cad_dir / "bar.step",
+        unit="mm",
+        size=4 * MM,
+        interfaces=_bar_ends(),
+        out=tmp_path / "bar.msh",
+    )
     exact = math.prod(BAR) * MM**3  # 1e-5 m³
     assert res.unit == "mm"
     assert res.cad_volume == pytest.approx(exact, rel=1e-9)
@@ -158,48 +165,85 @@ def test_bar_in_mm_volume_in_cubic_metres(cad_dir, tmp_path):
 
 def test_brep_needs_a_unit_and_scales_like_step(cad_dir, tmp_path):
     with pytest.raises(CadError, match="BREP file carries no length unit"):
-        mesh_cad(cad_dir / "bar.brep", size=4 * MM, interfaces=_bar_ends(),
-                 out=tmp_path / "x.msh")
-    res = mesh_cad(cad_dir / "bar.brep", unit="mm", size=4 * MM, interfaces=_bar_ends(),
-                   out=tmp_path / "bar.msh")
+        mesh_cad(cad_dir / "bar.brep", size=4 * MM, interfaces=_bar_ends(), out=tmp_path / "x.msh")
+    res = mesh_cad(
+        cad_dir / "bar.brep",
+        unit="mm",
+        size=4 * MM,
+        interfaces=_bar_ends(),
+        out=tmp_path / "bar.msh",
+    )
     assert res.cad_volume == pytest.approx(math.prod(BAR) * MM**3, rel=1e-9)
     # the same numbers read as centimetres are 10³ times the volume
-    res_cm = mesh_cad(cad_dir / "bar.brep", unit="cm", size=40 * MM,
-                      interfaces={"p": FaceAtPoint((0.0, 0.05, 0.05), 1e-8),
-                                  "q": FaceAtPoint((1.0, 0.05, 0.05), 1e-8)},
-                      out=tmp_path / "bar_cm.msh")
+    res_cm = mesh_cad(
+        cad_dir / "bar.brep",
+        unit="cm",
+        size=40 * MM,
+        interfaces={
+            "p": FaceAtPoint((0.0, 0.05, 0.05), 1e-8),
+            "q": FaceAtPoint((1.0, 0.05, 0.05), 1e-8),
+        },
+        out=tmp_path / "bar_cm.msh",
+    )
     assert res_cm.cad_volume == pytest.approx(1e3 * res.cad_volume, rel=1e-9)
 
 
 def test_iges_faces_are_healed_into_a_solid(cad_dir, tmp_path):
     # gmsh exports the box to IGES as six trimmed surfaces: healing sews them into one solid
-    res = mesh_cad(cad_dir / "bar.igs", size=4 * MM, interfaces=_bar_ends(),
-                   out=tmp_path / "bar.msh")
+    res = mesh_cad(
+        cad_dir / "bar.igs", size=4 * MM, interfaces=_bar_ends(), out=tmp_path / "bar.msh"
+    )
     assert res.unit == "mm"  # read from the IGES global section (unit flag 2)
     assert res.cad_volume == pytest.approx(math.prod(BAR) * MM**3, rel=1e-9)
     assert res.mesh_volume == pytest.approx(res.cad_volume, rel=1e-9)
     with pytest.raises(CadError, match="no solid found"):
-        mesh_cad(cad_dir / "bar.igs", size=4 * MM, interfaces=_bar_ends(),
-                 out=tmp_path / "x.msh", heal=False)
+        mesh_cad(
+            cad_dir / "bar.igs",
+            size=4 * MM,
+            interfaces=_bar_ends(),
+            out=tmp_path / "x.msh",
+            heal=False,
+        )
     with pytest.raises(CadError, match=r"unit='in' given but the IGES header declares 'mm'"):
-        mesh_cad(cad_dir / "bar.igs", unit="in", size=4 * MM, interfaces=_bar_ends(),
-                 out=tmp_path / "x.msh")
+        mesh_cad(
+            cad_dir / "bar.igs",
+            unit="in",
+            size=4 * MM,
+            interfaces=_bar_ends(),
+            out=tmp_path / "x.msh",
+        )
 
 
 def test_step_unit_must_agree_with_header(cad_dir, tmp_path):
     with pytest.raises(CadError, match=r"unit='m' given but the STEP header declares 'mm'"):
-        mesh_cad(cad_dir / "bar.step", unit="m", size=4 * MM, interfaces=_bar_ends(),
-                 out=tmp_path / "x.msh")
+        mesh_cad(
+            cad_dir / "bar.step",
+            unit="m",
+            size=4 * MM,
+            interfaces=_bar_ends(),
+            out=tmp_path / "x.msh",
+        )
     with pytest.raises(CadError, match="unknown unit 'furlong'"):
-        mesh_cad(cad_dir / "bar.step", unit="furlong", size=4 * MM, interfaces=_bar_ends(),
-                 out=tmp_path / "x.msh")
+        mesh_cad(
+            cad_dir / "bar.step",
+            unit="furlong",
+            size=4 * MM,
+            interfaces=_bar_ends(),
+            out=tmp_path / "x.msh",
+        )
 
 
 def test_bracket_with_hole(cad_dir, tmp_path):
     a, b, t, w = (BRACKET[k] * MM for k in ("a", "b", "t", "w"))
-    res = mesh_cad(cad_dir / "bracket.step", size=4 * MM, out=tmp_path / "bracket.msh",
-                   interfaces={"p": FaceAtPoint((a, t / 2, w / 2), TOL),
-                               "q": FacesInPlane((0.0, b, 0.0), (0.0, 1.0, 0.0), TOL)})
+    res = mesh_cad(
+        cad_dir / "bracket.step",
+        size=4 * MM,
+        out=tmp_path / "bracket.msh",
+        interfaces={
+            "p": FaceAtPoint((a, t / 2, w / 2), TOL),
+            "q": FacesInPlane((0.0, b, 0.0), (0.0, 1.0, 0.0), TOL),
+        },
+    )
     assert res.cad_volume == pytest.approx(_bracket_volume_m3(), rel=1e-9)
     # P2 elements follow the hole closely: the volume error is far below the hole's share (3 %)
     assert res.mesh_volume == pytest.approx(_bracket_volume_m3(), rel=1e-4)
@@ -217,8 +261,12 @@ def test_curved_interface_is_measured_and_refused_for_warping(cad_dir, tmp_path)
     L, b, h = (ARC[k] * MM for k in ("length", "b", "h"))
     at_tip = FaceAtPoint((L, b / 2, h / 2), TOL)
     p = FaceAtPoint((0.0, b / 2, h / 2), TOL)
-    res = mesh_cad(cad_dir / "arc.step", size=4 * MM, out=tmp_path / "arc.msh",
-                   interfaces={"p": Interface(p, warping=True), "q": at_tip})
+    res = mesh_cad(
+        cad_dir / "arc.step",
+        size=4 * MM,
+        out=tmp_path / "arc.msh",
+        interfaces={"p": Interface(p, warping=True), "q": at_tip},
+    )
     q = res.interfaces["q"]
     assert q.area == pytest.approx(area, rel=1e-9)
     np.testing.assert_allclose(q.centroid, (x_mean, b / 2, h / 2), atol=1e-9)
@@ -227,8 +275,12 @@ def test_curved_interface_is_measured_and_refused_for_warping(cad_dir, tmp_path)
     assert q.planarity == pytest.approx(planarity, rel=1e-6)
     assert res.interfaces["p"].planarity < 1e-9  # the planar end passes the warping check
     with pytest.raises(CadError, match=r"interface 'q' \(faces \[\d+\]\) is curved"):
-        mesh_cad(cad_dir / "arc.step", size=4 * MM, out=tmp_path / "x.msh",
-                 interfaces={"p": p, "q": Interface(at_tip, warping=True)})
+        mesh_cad(
+            cad_dir / "arc.step",
+            size=4 * MM,
+            out=tmp_path / "x.msh",
+            interfaces={"p": p, "q": Interface(at_tip, warping=True)},
+        )
 
 
 # ---------------------------------------------------------------- refusals
@@ -238,25 +290,40 @@ def test_curved_interface_is_measured_and_refused_for_warping(cad_dir, tmp_path)
     ("interfaces", "message"),
     [
         ({"p": FaceAtPoint((0.05, 0.05, 0.05), TOL)}, "exactly 'p' and 'q'"),
-        ({"p": FaceAtPoint((-0.01, 0.005, 0.005), TOL), "q": FaceAtPoint((0.1, 0.005, 0.005), TOL)},
-         r"interface 'p': no face found for FaceAtPoint"),
-        ({"p": FaceAtPoint((0.0, 0.005, 0.005), TOL), "q": FaceAtPoint((0.0, 0.004, 0.005), TOL)},
-         r"'p' and 'q' share face\(s\)"),
-        ({"p": FaceAtPoint((0.0, 0.005, 0.005), TOL), "q": FaceAtPoint((0.05, 0.0, 0.005), TOL)},
-         r"'p' \(faces \[\d+\]\) and 'q' \(faces \[\d+\]\) touch along"),
-        ({"p": FacesColoured((255, 0, 0)), "q": FaceAtPoint((0.1, 0.005, 0.005), TOL)},
-         r"interface 'p': no face found for FacesColoured"),
+        (
+            {
+                "p": FaceAtPoint((-0.01, 0.005, 0.005), TOL),
+                "q": FaceAtPoint((0.1, 0.005, 0.005), TOL),
+            },
+            r"interface 'p': no face found for FaceAtPoint",
+        ),
+        (
+            {
+                "p": FaceAtPoint((0.0, 0.005, 0.005), TOL),
+                "q": FaceAtPoint((0.0, 0.004, 0.005), TOL),
+            },
+            r"'p' and 'q' share face\(s\)",
+        ),
+        (
+            {"p": FaceAtPoint((0.0, 0.005, 0.005), TOL), "q": FaceAtPoint((0.05, 0.0, 0.005), TOL)},
+            r"'p' \(faces \[\d+\]\) and 'q' \(faces \[\d+\]\) touch along",
+        ),
+        (
+            {"p": FacesColoured((255, 0, 0)), "q": FaceAtPoint((0.1, 0.005, 0.005), TOL)},
+            r"interface 'p': no face found for FacesColoured",
+        ),
     ],
 )
 def test_bad_bar_selections_raise(cad_dir, tmp_path, interfaces, message):
     with pytest.raises(CadError, match=message):
-        mesh_cad(cad_dir / "bar.step", size=4 * MM, interfaces=interfaces,
-                 out=tmp_path / "x.msh")
+        mesh_cad(cad_dir / "bar.step", size=4 * MM, interfaces=interfaces, out=tmp_path / "x.msh")
 
 
 def test_disjoint_faces_raise(cad_dir, tmp_path):
-    ends = {"p": FaceAtPoint((0.0, 0.005, 0.005), TOL),
-            "q": FacesInPlane((0.1, 0.0, 0.0), (1.0, 0.0, 0.0), TOL)}
+    ends = {
+        "p": FaceAtPoint((0.0, 0.005, 0.005), TOL),
+        "q": FacesInPlane((0.1, 0.0, 0.0), (1.0, 0.0, 0.0), TOL),
+    }
     with pytest.raises(CadError, match=r"interface 'q': .* selects 2 disjoint sets of faces"):
         mesh_cad(cad_dir / "fork.step", size=4 * MM, interfaces=ends, out=tmp_path / "x.msh")
 
@@ -264,8 +331,12 @@ def test_disjoint_faces_raise(cad_dir, tmp_path):
 def test_face_between_two_solids_raises(cad_dir, tmp_path):
     inner = FacesInPlane((0.05, 0, 0), (1, 0, 0), TOL)  # the shared face of the two blocks
     with pytest.raises(CadError, match=r"interface 'q': face\(s\) \[\d+\] lie between two"):
-        mesh_cad(cad_dir / "blocks.step", size=4 * MM, out=tmp_path / "x.msh",
-                 interfaces={"p": _bar_ends()["p"], "q": inner})
+        mesh_cad(
+            cad_dir / "blocks.step",
+            size=4 * MM,
+            out=tmp_path / "x.msh",
+            interfaces={"p": _bar_ends()["p"], "q": inner},
+        )
 
 
 def test_bad_options_raise(cad_dir, tmp_path):
@@ -290,15 +361,17 @@ def _colour_first_face(step: Path, out: Path, rgb=(1.0, 0.0, 0.0)) -> Path:
     context = re.search(r"#(\d+) = \( GEOMETRIC_REPRESENTATION_CONTEXT\(3\)", text).group(1)
     n = max(int(k) for k in re.findall(r"#(\d+) =", text)) + 1
     i = list(range(n, n + 9))
-    block = (f"#{i[0]} = MECHANICAL_DESIGN_GEOMETRIC_PRESENTATION_REPRESENTATION('',(#{i[1]}),"
-             f"#{context});\n#{i[1]} = STYLED_ITEM('color',(#{i[2]}),#{face});\n"
-             f"#{i[2]} = PRESENTATION_STYLE_ASSIGNMENT((#{i[3]}));\n"
-             f"#{i[3]} = SURFACE_STYLE_USAGE(.BOTH.,#{i[4]});\n"
-             f"#{i[4]} = SURFACE_SIDE_STYLE('',(#{i[5]}));\n"
-             f"#{i[5]} = SURFACE_STYLE_FILL_AREA(#{i[6]});\n"
-             f"#{i[6]} = FILL_AREA_STYLE('',(#{i[7]}));\n"
-             f"#{i[7]} = FILL_AREA_STYLE_COLOUR('',#{i[8]});\n"
-             f"#{i[8]} = COLOUR_RGB('',{rgb[0]:.1f},{rgb[1]:.1f},{rgb[2]:.1f});\n")
+    block = (
+        f"#{i[0]} = MECHANICAL_DESIGN_GEOMETRIC_PRESENTATION_REPRESENTATION('',(#{i[1]}),"
+        f"#{context});\n#{i[1]} = STYLED_ITEM('color',(#{i[2]}),#{face});\n"
+        f"#{i[2]} = PRESENTATION_STYLE_ASSIGNMENT((#{i[3]}));\n"
+        f"#{i[3]} = SURFACE_STYLE_USAGE(.BOTH.,#{i[4]});\n"
+        f"#{i[4]} = SURFACE_SIDE_STYLE('',(#{i[5]}));\n"
+        f"#{i[5]} = SURFACE_STYLE_FILL_AREA(#{i[6]});\n"
+        f"#{i[6]} = FILL_AREA_STYLE('',(#{i[7]}));\n"
+        f"#{i[7]} = FILL_AREA_STYLE_COLOUR('',#{i[8]});\n"
+        f"#{i[8]} = COLOUR_RGB('',{rgb[0]:.1f},{rgb[1]:.1f},{rgb[2]:.1f});\n"
+    )
     end = text.rindex("ENDSEC;")
     out.write_text(text[:end] + block + text[end:])
     return out
@@ -306,9 +379,12 @@ def _colour_first_face(step: Path, out: Path, rgb=(1.0, 0.0, 0.0)) -> Path:
 
 def test_select_by_cad_colour(cad_dir, tmp_path):
     step = _colour_first_face(cad_dir / "bar.step", tmp_path / "coloured.step")
-    res = mesh_cad(step, size=4 * MM, out=tmp_path / "c.msh",
-                   interfaces={"p": FacesColoured((255, 0, 0)),
-                               "q": FaceAtPoint((0.1, 0.005, 0.005), TOL)})
+    res = mesh_cad(
+        step,
+        size=4 * MM,
+        out=tmp_path / "c.msh",
+        interfaces={"p": FacesColoured((255, 0, 0)), "q": FaceAtPoint((0.1, 0.005, 0.005), TOL)},
+    )
     # gmsh's first face of a box is x = 0
     np.testing.assert_allclose(res.interfaces["p"].centroid, (0.0, 0.005, 0.005), atol=1e-12)
     np.testing.assert_allclose(res.interfaces["p"].normal, (-1, 0, 0), atol=1e-9)
@@ -335,20 +411,60 @@ def test_select_by_entity_name():
 
 def test_target_dofs_within_30_percent(cad_dir, tmp_path):
     target = 20_000
-    res = mesh_cad(cad_dir / "bracket.step", target_dofs=target, out=tmp_path / "b.msh",
-                   interfaces={"p": FaceAtPoint((0.06, 0.004, 0.01), TOL),
-                               "q": FaceAtPoint((0.004, 0.05, 0.01), TOL)})
+    res = mesh_cad(
+        cad_dir / "bracket.step",
+        target_dofs=target,
+        out=tmp_path / "b.msh",
+        interfaces={
+            "p": FaceAtPoint((0.06, 0.004, 0.01), TOL),
+            "q": FaceAtPoint((0.004, 0.05, 0.01), TOL),
+        },
+    )
     assert abs(res.n_dofs / target - 1.0) < 0.3
     assert res.n_dofs == 3 * res.n_nodes and res.iterations[-1] == (res.size, res.n_dofs)
 
 
+def test_hexahedra_where_the_geometry_allows(cad_dir, tmp_path):
+    # two 50 × 10 × 10 mm blocks at size 4 mm: 13 + 13 divisions along x, 3 along y and z;
+    # 27-node hexahedra have (2·26 + 1)(2·3 + 1)(2·3 + 1) nodes on the conforming grid
+    res = mesh_cad(
+        cad_dir / "blocks.step",
+        size=4 * MM,
+        cell="hex",
+        interfaces=_bar_ends(),
+        out=tmp_path / "h.msh",
+    )
+    assert res.n_nodes == 53 * 7 * 7
+    assert res.quality.n_elements == 26 * 3 * 3
+    assert res.mesh_volume == pytest.approx(1e-5, rel=1e-9)
+    assert res.interfaces["p"].n_facets == 3 * 3  # quadrilaterals on the end face
+    assert res.interfaces["q"].mesh_area == pytest.approx(1e-4, rel=1e-9)
+    assert res.quality.min_sicn == pytest.approx(1.0, abs=0.2)  # near-cubic bricks
+    with pytest.raises(CadError, match=r"solid 0 .* has 9 faces"):
+        mesh_cad(
+            cad_dir / "bracket.step",
+            size=4 * MM,
+            cell="hex",
+            out=tmp_path / "x.msh",
+            interfaces={
+                "p": FaceAtPoint((0.06, 0.004, 0.01), TOL),
+                "q": FaceAtPoint((0.004, 0.05, 0.01), TOL),
+            },
+        )
+
+
 def test_refinement_near_interfaces(cad_dir, tmp_path):
     ratio = 0.5
-    plain = mesh_cad(cad_dir / "bar.step", size=2.5 * MM, interfaces=_bar_ends(),
-                     out=tmp_path / "a.msh")
-    fine = mesh_cad(cad_dir / "bar.step", size=2.5 * MM, interfaces=_bar_ends(),
-                    refine_near_interfaces=InterfaceRefinement(ratio, distance=10 * MM),
-                    out=tmp_path / "b.msh")
+    plain = mesh_cad(
+        cad_dir / "bar.step", size=2.5 * MM, interfaces=_bar_ends(), out=tmp_path / "a.msh"
+    )
+    fine = mesh_cad(
+        cad_dir / "bar.step",
+        size=2.5 * MM,
+        interfaces=_bar_ends(),
+        refine_near_interfaces=InterfaceRefinement(ratio, distance=10 * MM),
+        out=tmp_path / "b.msh",
+    )
     # triangles on a face scale as size⁻²: 1/ratio² = 4 times as many on p and q
     for name in ("p", "q"):
         gain = fine.interfaces[name].n_facets / plain.interfaces[name].n_facets
@@ -360,25 +476,46 @@ def test_refinement_near_interfaces(cad_dir, tmp_path):
 
 def test_materials_per_solid(cad_dir, tmp_path):
     ends = _bar_ends()
-    res = mesh_cad(cad_dir / "blocks.step", size=4 * MM, interfaces=ends, out=tmp_path / "m.msh",
-                   materials={0: "steel", 1: "aluminium"})
+    res = mesh_cad(
+        cad_dir / "blocks.step",
+        size=4 * MM,
+        interfaces=ends,
+        out=tmp_path / "m.msh",
+        materials={0: "steel", 1: "aluminium"},
+    )
     assert [s.group for s in res.solids] == ["steel", "aluminium"]
     for s in res.solids:
         assert s.cad_volume == pytest.approx(5e-6, rel=1e-9)
         assert s.mesh_volume == pytest.approx(5e-6, rel=1e-9)
     with pytest.raises(CadError, match=r"solid\(s\) \[1\] have no material"):
-        mesh_cad(cad_dir / "blocks.step", size=4 * MM, interfaces=ends, out=tmp_path / "x.msh",
-                 materials={0: "steel"})
+        mesh_cad(
+            cad_dir / "blocks.step",
+            size=4 * MM,
+            interfaces=ends,
+            out=tmp_path / "x.msh",
+            materials={0: "steel"},
+        )
     with pytest.raises(CadError, match="materials: 7 matches no solid"):
-        mesh_cad(cad_dir / "blocks.step", size=4 * MM, interfaces=ends, out=tmp_path / "x.msh",
-                 materials={7: "steel"})
+        mesh_cad(
+            cad_dir / "blocks.step",
+            size=4 * MM,
+            interfaces=ends,
+            out=tmp_path / "x.msh",
+            materials={7: "steel"},
+        )
 
 
 def test_interface_made_of_several_faces(cad_dir, tmp_path):
     # the two blocks' faces y = 0 share the edge x = 50 mm: one connected interface of two faces
-    res = mesh_cad(cad_dir / "blocks.step", size=4 * MM, out=tmp_path / "m.msh",
-                   interfaces={"p": FacesInPlane((0, 0, 0), (0, 1, 0), TOL),
-                               "q": FacesInPlane((0, 0.01, 0), (0, 1, 0), TOL)})
+    res = mesh_cad(
+        cad_dir / "blocks.step",
+        size=4 * MM,
+        out=tmp_path / "m.msh",
+        interfaces={
+            "p": FacesInPlane((0, 0, 0), (0, 1, 0), TOL),
+            "q": FacesInPlane((0, 0.01, 0), (0, 1, 0), TOL),
+        },
+    )
     for name, y, n in (("p", 0.0, -1.0), ("q", 0.01, 1.0)):
         r = res.interfaces[name]
         assert len(r.faces) == 2
@@ -392,8 +529,13 @@ def test_materials_by_cad_name(cad_dir, tmp_path):
     for k, name in ((1, "Left block"), (2, "Right block")):
         text = re.sub(rf"'Open CASCADE STEP translator [\d.]+ \d+\.{k}'", f"'{name}'", text)
     (tmp_path / "named.step").write_text(text)
-    res = mesh_cad(tmp_path / "named.step", size=4 * MM, interfaces=_bar_ends(),
-                   out=tmp_path / "m.msh", materials={"Right block": "aluminium", 0: "steel"})
+    res = mesh_cad(
+        tmp_path / "named.step",
+        size=4 * MM,
+        interfaces=_bar_ends(),
+        out=tmp_path / "m.msh",
+        materials={"Right block": "aluminium", 0: "steel"},
+    )
     by_group = {s.group: s for s in res.solids}
     assert by_group["steel"].cad_name.endswith("Left block")
     assert by_group["aluminium"].cad_name.endswith("Right block")
@@ -414,10 +556,13 @@ def test_caller_gmsh_state_is_restored(cad_dir, tmp_path):
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("mine")
-        before = {k: gmsh.option.getNumber(k) for k in ("Mesh.MeshSizeMax", "Mesh.SaveAll",
-                                                          "Mesh.ElementOrder")}
-        mesh_cad(cad_dir / "bar.step", size=4 * MM, interfaces=_bar_ends(),
-                 out=tmp_path / "bar.msh")
+        before = {
+            k: gmsh.option.getNumber(k)
+            for k in ("Mesh.MeshSizeMax", "Mesh.SaveAll", "Mesh.ElementOrder")
+        }
+        mesh_cad(
+            cad_dir / "bar.step", size=4 * MM, interfaces=_bar_ends(), out=tmp_path / "bar.msh"
+        )
         after = {k: gmsh.option.getNumber(k) for k in before}
         assert gmsh.isInitialized() and gmsh.model.getCurrent() == "mine"
     finally:
@@ -426,16 +571,22 @@ def test_caller_gmsh_state_is_restored(cad_dir, tmp_path):
 
 
 def test_msh_file_groups(cad_dir, tmp_path):
-    res = mesh_cad(cad_dir / "blocks.step", size=4 * MM, interfaces=_bar_ends(),
-                   out=tmp_path / "m.msh", materials={0: "steel", 1: "steel"})
+    res = mesh_cad(
+        cad_dir / "blocks.step",
+        size=4 * MM,
+        interfaces=_bar_ends(),
+        out=tmp_path / "m.msh",
+        materials={0: "steel", 1: "steel"},
+    )
     text = Path(res.msh).read_text()
     assert text.startswith("$MeshFormat\n4.1 0 8")
     gmsh.initialize(readConfigFiles=False, interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.open(res.msh)
-        groups = {gmsh.model.getPhysicalName(d, t): (d, t)
-                  for d, t in gmsh.model.getPhysicalGroups()}
+        groups = {
+            gmsh.model.getPhysicalName(d, t): (d, t) for d, t in gmsh.model.getPhysicalGroups()
+        }
         types = {int(e) for e in gmsh.model.mesh.getElementTypes(3)}
     finally:
         gmsh.finalize()
@@ -449,8 +600,9 @@ def test_msh_file_groups(cad_dir, tmp_path):
 def test_cache_reuses_unchanged_input(cad_dir, tmp_path):
     options = {"size": 4 * MM, "interfaces": _bar_ends()}
     first = mesh_cad_cached(cad_dir / "bar.step", cache_dir=tmp_path / "cache", **options)
-    again = mesh_cad_cached(cad_dir / "bar.step", cache_dir=tmp_path / "cache",
-                            out=tmp_path / "copy.msh", **options)
+    again = mesh_cad_cached(
+        cad_dir / "bar.step", cache_dir=tmp_path / "cache", out=tmp_path / "copy.msh", **options
+    )
     assert not first.cached and again.cached
     assert Path(again.msh).read_bytes() == Path(first.msh).read_bytes()
     assert again.interfaces == first.interfaces and again.n_dofs == first.n_dofs
@@ -465,17 +617,29 @@ def test_cache_reuses_unchanged_input(cad_dir, tmp_path):
 
 
 @pytest.mark.petsc
-def test_msh_loads_in_dolfinx_with_facet_tags(cad_dir, tmp_path):
+@pytest.mark.parametrize(("part", "cell"), [("bracket.step", "tet"), ("blocks.step", "hex")])
+def test_msh_loads_in_dolfinx_with_facet_tags(cad_dir, tmp_path, part, cell):
     import dolfinx_solver  # noqa: F401  (must precede dolfinx)
     from mpi4py import MPI
 
     import dolfinx
     import ufl
 
-    res = mesh_cad(cad_dir / "bracket.step", size=5 * MM, out=tmp_path / "b.msh",
-                   comm=MPI.COMM_SELF,
-                   interfaces={"p": FaceAtPoint((0.06, 0.004, 0.01), TOL),
-                               "q": FaceAtPoint((0.004, 0.05, 0.01), TOL)})
+    ends = {
+        "bracket.step": {
+            "p": FaceAtPoint((0.06, 0.004, 0.01), TOL),
+            "q": FaceAtPoint((0.004, 0.05, 0.01), TOL),
+        },
+        "blocks.step": _bar_ends(),
+    }[part]
+    res = mesh_cad(
+        cad_dir / part,
+        size=5 * MM,
+        cell=cell,
+        out=tmp_path / "b.msh",
+        comm=MPI.COMM_SELF,
+        interfaces=ends,
+    )
     data = dolfinx.io.gmsh.read_from_msh(res.msh, MPI.COMM_SELF, 0, gdim=3)
     assert data.physical_groups["p"] == (2, 1) and data.physical_groups["q"] == (2, 2)
     ds = ufl.Measure("ds", domain=data.mesh, subdomain_data=data.facet_tags)
@@ -485,6 +649,7 @@ def test_msh_loads_in_dolfinx_with_facet_tags(cad_dir, tmp_path):
         assert np.count_nonzero(data.facet_tags.values == tag) == res.interfaces[name].n_facets
     volume = dolfinx.fem.assemble_scalar(dolfinx.fem.form(1.0 * ufl.dx(domain=data.mesh)))
     assert volume == pytest.approx(res.mesh_volume, rel=1e-9)
+    assert data.mesh.geometry.x.shape[0] == res.n_nodes  # P2 geometry: every gmsh node
 
 
 _MPI_SCRIPT = """
@@ -509,9 +674,21 @@ def test_collective_call_under_mpiexec(cad_dir, tmp_path):
     mpiexec = Path(sys.executable).parent / "mpiexec"
     script = tmp_path / "run.py"
     script.write_text(_MPI_SCRIPT)
-    run = subprocess.run([str(mpiexec), "-n", "2", sys.executable, str(script),
-                          str(cad_dir / "bar.step"), str(tmp_path / "bar.msh")],
-                         capture_output=True, text=True, timeout=120, check=False)
+    run = subprocess.run(
+        [
+            str(mpiexec),
+            "-n",
+            "2",
+            sys.executable,
+            str(script),
+            str(cad_dir / "bar.step"),
+            str(tmp_path / "bar.msh"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert run.returncode == 0, run.stderr
     seen = [(tmp_path / f"bar.msh.rank{r}").read_text().split() for r in (0, 1)]
     assert seen[0] == seen[1] and seen[0][1] == "CadError"  # same report, same error
