@@ -168,6 +168,8 @@ class _Options:
             raise CadError(f"target_dofs must be positive, got {self.target_dofs!r}")
         if self.order not in (1, 2):
             raise CadError(f"order must be 1 or 2, got {self.order!r}")
+        if self.max_iterations < 1:
+            raise CadError(f"max_iterations must be at least 1, got {self.max_iterations!r}")
         if self.cell not in CELLS:
             raise CadError(f"cell must be one of {CELLS}, got {self.cell!r}")
         if self.cell == "hex" and self.refinement is not None:

@@ -347,6 +347,17 @@ def test_bad_options_raise(cad_dir, tmp_path):
     with pytest.raises(CadError, match=r"unknown CAD format '\.stl'"):
         (tmp_path / "part.stl").write_text("solid\n")
         mesh_cad(tmp_path / "part.stl", size=1.0, interfaces=_bar_ends(), out=tmp_path / "x")
+    with pytest.raises(CadError, match="cell must be one of"):
+        mesh_cad(cad_dir / "bar.step", size=1.0, cell="prism", interfaces={}, out=tmp_path / "x")
+    with pytest.raises(CadError, match="refine_near_interfaces needs cell='tet'"):
+        mesh_cad(
+            cad_dir / "bar.step",
+            size=1.0,
+            cell="hex",
+            refine_near_interfaces=0.5,
+            interfaces={},
+            out=tmp_path / "x",
+        )
     with pytest.raises(CadError, match=r"ratio must lie in \(0, 1\]"):
         InterfaceRefinement(ratio=1.5)
 
