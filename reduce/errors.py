@@ -7,6 +7,7 @@ line on stderr and exit status 2.
 
 from __future__ import annotations
 
+from dynamics import exceptions
 from dynamics.exceptions import ConvergenceError, SuperelementError
 
 __all__ = [
@@ -27,7 +28,7 @@ class SpecError(ReduceError, ValueError):
     """The component spec (TOML file or dict) is invalid: unknown key, bad value, ..."""
 
 
-class MeshError(ReduceError, ValueError):
+class MeshError(ReduceError, exceptions.MeshError):
     """The mesh cannot be used: missing file, missing physical group, volume without material."""
 
 

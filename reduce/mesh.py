@@ -18,6 +18,7 @@ import dolfinx
 import dolfinx.io.gmsh
 import numpy as np
 
+from dynamics.exceptions import SuperelementError
 from reduce.errors import MeshError
 
 
@@ -76,6 +77,32 @@ def read_mesh(path: Path, comm: MPI.Comm = MPI.COMM_WORLD, scale: float = 1.0) -
     return ComponentMesh(mesh, data.cell_tags, data.facet_tags, groups,
                          {"file": str(path), "sha256": comm.bcast(sha, root=0),
                           "length_scale_m": scale})
+
+
+def generate_mesh(script: str, parameters: dict, path: Path,
+                  comm: MPI.Comm = MPI.COMM_WORLD) -> Path:
+    """Run ``meshes.<script>.build(path, **parameters)`` on rank 0 and return ``path``."""
+    import importlib
+
+    error = None
+    if comm.rank == 0:
+        try:
+            module = importlib.import_module(f"meshes.{script}")
+            build = module.build
+        except (ImportError, AttributeError):
+            error = f"mesh.script {script!r}: no module meshes.{script} with a build() function"
+        else:
+            try:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+                build(path, **parameters)
+            except TypeError as exc:
+                error = f"mesh.script {script!r}: bad mesh.parameters ({exc})"
+            except (SuperelementError, ValueError) as exc:
+                error = f"mesh.script {script!r}: {exc}"
+    error = comm.bcast(error, root=0)
+    if error:
+        raise MeshError(error)
+    return Path(path)
 
 
 def _read_quietly(path: Path, comm: MPI.Comm):

@@ -21,7 +21,7 @@ import numpy as np
 from dynamics.superelement_file import MU_E_INDEX, MU_NAMES, SuperelementData
 from reduce import checks, linalg, output, solvers
 from reduce.errors import ReduceError, SpecError
-from reduce.mesh import ComponentMesh, cell_type_name, read_mesh
+from reduce.mesh import ComponentMesh, cell_type_name, generate_mesh, read_mesh
 from reduce.modes.constraint import constraint_modes
 from reduce.modes.normal import normal_modes
 from reduce.modes.warping import interface_trace, warping_mode
@@ -122,9 +122,7 @@ def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | No
     stages = _Stages(comm if mesh is None else mesh.mesh.comm, progress)
     solvers.start_logging()
     if mesh is None:
-        if spec.mesh.file is None:
-            raise SpecError("spec: mesh.file is required")
-        mesh = read_mesh(spec.mesh.file, comm, spec.mesh.scale)
+        mesh = _load_mesh(spec, comm)
     stages.done("mesh")
     problem = build_problem(mesh, spec)
     stages.done("assembly")
@@ -132,6 +130,20 @@ def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | No
         return _reduce(problem, spec, stages, write, keep_basis)
     finally:
         problem.destroy()
+
+
+def _load_mesh(spec: Spec, comm: MPI.Comm) -> ComponentMesh:
+    """Read ``mesh.file`` or run ``mesh.script`` (its mesh goes next to the output file)."""
+    path = spec.mesh.file
+    if spec.mesh.script is not None:
+        path = generate_mesh(spec.mesh.script, spec.mesh.parameters,
+                             spec.output.file.with_suffix(".msh"), comm)
+    if path is None:
+        raise SpecError("spec: [mesh] needs 'file' or 'script'")
+    cmesh = read_mesh(path, comm, spec.mesh.scale)
+    if spec.mesh.script is not None:
+        cmesh.source.update(script=spec.mesh.script, parameters=spec.mesh.parameters)
+    return cmesh
 
 
 def _reduce(problem: Problem, spec: Spec, stages: _Stages, write: bool,

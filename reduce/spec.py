@@ -33,9 +33,16 @@ class PlaneSpec:
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """``[mesh]``: where the mesh comes from and how it is discretised."""
+    """``[mesh]``: where the mesh comes from and how it is discretised.
+
+    ``file`` is a gmsh ``.msh``; ``script`` names a geometry module of ``meshes/``
+    (``meshes.<script>.build(path, **parameters)``), whose mesh is written to
+    ``mesh_file`` (default: the output file with suffix ``.msh``).
+    """
 
     file: Path | None = None
+    script: str | None = None
+    parameters: dict = field(default_factory=dict)
     element: str = "P2"
     length_unit: str = "m"
 
@@ -216,9 +223,16 @@ def _group(value, where: str) -> str | int:
 
 
 def _mesh(t: dict, base: Path) -> MeshSpec:
-    _no_unknown(t, {"file", "element", "length_unit"}, "mesh")
+    _no_unknown(t, {"file", "script", "parameters", "element", "length_unit"}, "mesh")
     if "file" in t and (not isinstance(t["file"], str) or not t["file"]):
         raise SpecError(f"spec: mesh.file must be a path, got {t['file']!r}")
+    if "file" in t and "script" in t:
+        raise SpecError("spec: [mesh] needs one of 'file' and 'script', not both")
+    script = t.get("script")
+    if script is not None and (not isinstance(script, str) or not script.isidentifier()):
+        raise SpecError(f"spec: mesh.script must be the name of a module in meshes/, "
+                        f"got {script!r}")
+    params = _table(t.get("parameters", {}), "mesh.parameters")
     element = t.get("element", "P2")
     if element not in ELEMENTS:
         raise SpecError(f"spec: mesh.element must be one of {sorted(ELEMENTS)}, got {element!r}")
@@ -227,7 +241,8 @@ def _mesh(t: dict, base: Path) -> MeshSpec:
         raise SpecError(
             f"spec: mesh.length_unit must be one of {sorted(LENGTH_UNITS)}, got {unit!r}")
     path = (base / t["file"]).resolve() if "file" in t else None
-    return MeshSpec(file=path, element=element, length_unit=unit)
+    return MeshSpec(file=path, script=script, parameters=dict(params), element=element,
+                    length_unit=unit)
 
 
 def _material(t, i: int) -> MaterialSpec:
@@ -316,7 +331,10 @@ def _solver(t: dict) -> SolverSpec:
 SPEC_HELP = """\
 spec file keys (TOML; lengths in mesh.length_unit, material constants in SI):
   [mesh]
-    file          gmsh .msh with physical groups, relative to the spec file (required)
+    file          gmsh .msh with physical groups, relative to the spec file, or instead:
+    script        a geometry module of meshes/ (e.g. "block"), called as
+                  meshes.<script>.build(<output file>.msh, **parameters)
+    parameters    table of keyword arguments of that build function (default {})
     element       "P2" (default) or "P1"; tetrahedra or hexahedra follow the mesh
     length_unit   "m" (default), "cm", "mm" or "um": unit of the mesh and spec lengths
   [[material]]    one per volume group; every volume needs one

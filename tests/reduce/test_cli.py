@@ -159,3 +159,27 @@ def test_non_planar_interface_with_warping():
     d["interface"]["q"]["warping"] = False  # without warping a curved interface is fine
     r = reduce_component(d, mesh=box_mesh(L, 0.02, 0.01, [10, 2, 2]), write=False)
     assert r.checks["rigid_field_error"] < 1e-9
+
+
+def test_mesh_from_a_geometry_script(tmp_path):
+    """[mesh] script = "block": meshes/block.py writes the mesh next to the output file."""
+    d = spec_dict(normal=1)
+    d["mesh"] = {"script": "block", "parameters": {"l": 0.1, "h": 0.02, "t": 0.01,
+                                                   "cell": "hex", "element_size": 0.01}}
+    d["output"] = {"file": str(tmp_path / "bar.h5")}
+    r = reduce_component(d)
+    assert (tmp_path / "bar.msh").is_file()
+    assert r.data.provenance["mesh"]["script"] == "block"
+    # block.py centres the section: p at the origin, q at (l, 0, 0)
+    assert np.allclose(r.data.r_p, 0, atol=1e-12) and np.allclose(r.data.r_q, [0.1, 0, 0])
+    mu = np.zeros(r.M_bar.shape[0])
+    mu[[0, 6]] = 1.0
+    assert mu @ r.M_bar @ mu == pytest.approx(7850.0 * 0.1 * 0.02 * 0.01, rel=1e-10)
+
+
+def test_unknown_script_parameter(tmp_path):
+    d = spec_dict()
+    d["mesh"] = {"script": "block", "parameters": {"colour": 1}}
+    d["output"] = {"file": str(tmp_path / "bar.h5")}
+    with pytest.raises(MeshError, match=r"bad mesh\.parameters"):
+        reduce_component(d)
