@@ -124,3 +124,22 @@ def test_clamped_and_interface_overlap_is_rejected():
     with pytest.raises(ValueError, match="both clamped and on the rigid interface"):
         NonlinearModel(_bar(0.1, 0.02, 2), STEEL, 7800.0, clamped=lambda x: x[1] < 1e-9,
                        interface=_end(0.1), body=RigidBody((0.1, 0.01, 0.01)))
+
+
+def test_gravity_on_solid_and_point_mass_bends_as_a_cantilever():
+    """Small sag of a ν = 0 cantilever under self-weight plus a tip mass (Euler–Bernoulli).
+
+    δ = ρAgL⁴/8EI + mgL³/3EI and θ = ρAgL³/6EI + mgL²/2EI; shear adds O((b/L)²).
+    """
+    length, b, young, rho, mass, g = 0.2, 0.01, 210e9, 7800.0, 0.5, 9.81
+    model = NonlinearModel(_bar(length, b, 20), SaintVenantKirchhoff(young, 0.0), rho,
+                           clamped=_end(0.0), interface=_end(length),
+                           body=RigidBody((length, b / 2, b / 2), mass=mass))
+    w = model.create_w()
+    assert newton(model, w, Load(gravity=(0.0, -g, 0.0))).success
+    q = model.rigid_unknowns(w)
+    ei, q_line = young * b**4 / 12, rho * b * b * g
+    sag = q_line * length**4 / (8 * ei) + mass * g * length**3 / (3 * ei)
+    slope = q_line * length**3 / (6 * ei) + mass * g * length**2 / (2 * ei)
+    assert -q[1] == pytest.approx(sag, rel=5e-3)
+    assert -q[5] == pytest.approx(slope, rel=5e-3)

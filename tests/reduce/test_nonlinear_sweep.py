@@ -14,6 +14,7 @@ pytestmark = pytest.mark.petsc
 from reduce.nonlinear.material import SaintVenantKirchhoff  # noqa: E402
 from reduce.nonlinear.model import Load, NonlinearModel  # noqa: E402
 from reduce.nonlinear.output import mode_writer  # noqa: E402
+from reduce.nonlinear.plot import plot_tracked, tracked_curves  # noqa: E402
 from reduce.nonlinear.rigid import RigidBody  # noqa: E402
 from reduce.nonlinear.solvers import eigenmodes  # noqa: E402
 from reduce.nonlinear.sweep import sweep  # noqa: E402
@@ -69,3 +70,16 @@ def test_interrupted_sweep_resumes_to_the_same_result(tmp_path):
     # a different sweep in the same directory is refused, not silently mixed
     with pytest.raises(ValueError, match="another load"):
         sweep(_model(), [Load.moment_z(5.0)] * 4, n_modes=4, directory=tmp_path)
+
+
+def test_tracked_curves_join_two_sweeps_at_zero(tmp_path):
+    for sign, name in ((1.0, "pos"), (-1.0, "neg")):
+        loads = [Load.moment_z(sign * m) for m in (0.0, 150.0, 300.0)]
+        sweep(_model(), loads, n_modes=3, directory=tmp_path / name)
+    paths = [tmp_path / "neg" / "steps.csv", tmp_path / "pos" / "steps.csv"]
+    phi, freq = tracked_curves(paths)
+    assert np.all(np.diff(phi) >= 0) and phi[0] < 0 < phi[-1]
+    zero = np.flatnonzero(phi == 0.0)
+    assert zero.size == 2 and np.allclose(freq[zero[0]], freq[zero[1]], rtol=1e-12)
+    assert freq.shape == (6, 3)
+    assert plot_tracked(paths, tmp_path / "f.png").stat().st_size > 1000
