@@ -11,8 +11,8 @@ interface clamped:
   amplitudes solve the interface Schur complement system
   S_N a = −Nᵀ (K u_rigid)_c,   S_N = Nᵀ (K_cc − K_cf K_ff⁻¹ K_fc) N,
   by Jacobi-preconditioned CG; every product with S_N is one solve with the
-  clamped factorisation (K_ff⁻¹ is exactly what it applies), so no second
-  factorisation is needed;
+  clamped factorisation (K_ff⁻¹ is exactly what it applies; the single-vector
+  form of ``solve_dirichlet``), so no second factorisation is needed;
 * W_d^s = (rigid torsion) − (free-normal torsion) = −E a, with E a the harmonic
   extension of the normal field N a (other interface and tangential DOFs clamped).
 
@@ -30,7 +30,6 @@ import numpy as np
 from dynamics.superelement_file import InterfaceTrace, trace_fingerprint
 from reduce import linalg
 from reduce.errors import ConvergenceError
-from reduce.modes.constraint import solve_dirichlet
 from reduce.problem import Problem
 
 #: Columns of V holding the rotations φ^p and φ^q (Eq. 3).
@@ -60,6 +59,9 @@ class _NormalField:
         self.count = counts[problem.comm.rank]
         self.size = int(sum(counts))
         self.solves = 0
+        self.fixed = problem.clamped_dofs
+        self._z, self._b = problem.K.createVecs()
+        self._x, self._kw = problem.K.createVecs()
 
     def gather(self, local: np.ndarray) -> np.ndarray:
         return np.concatenate(self.problem.comm.allgather(local))
@@ -69,17 +71,32 @@ class _NormalField:
         return self.gather(u[self.dofs].reshape(-1, 3) @ self.n)
 
     def extend(self, ksp: PETSc.KSP, a: np.ndarray) -> np.ndarray:
-        """E a: the harmonic extension of the normal field N a (a block with 1 column)."""
-        z = np.zeros((self.problem.n_owned, 1))
+        """E a: the harmonic extension of the normal field N a (owned values).
+
+        The single-vector form of :func:`solve_dirichlet`: b = −K z on the free rows,
+        b = z on the interface rows, x = K_clamped⁻¹ b.
+        """
+        z = self._z.getArray()
+        z[:] = 0.0
         mine = a[self.offset: self.offset + self.count]
-        z[self.dofs, 0] = np.outer(mine, self.n).ravel()
+        z[self.dofs] = np.outer(mine, self.n).ravel()
+        self.problem.K.mult(self._z, self._b)
+        b = self._b.getArray()
+        b *= -1.0
+        b[self.fixed] = z[self.fixed]
+        ksp.solve(self._b, self._x)
         self.solves += 1
-        return solve_dirichlet(self.problem, ksp, z)[:, 0]
+        return self._x.getArray().copy()
 
     def schur(self, ksp: PETSc.KSP, a: np.ndarray) -> np.ndarray:
         """S_N a = Nᵀ (K E a)_c."""
-        w = self.extend(ksp, a)
-        return self.normal_part(linalg.apply(self.problem.K, w[:, None])[:, 0])
+        self.extend(ksp, a)
+        self.problem.K.mult(self._x, self._kw)
+        return self.normal_part(self._kw.getArray())
+
+    def destroy(self) -> None:
+        for v in (self._z, self._b, self._x, self._kw):
+            v.destroy()
 
     def jacobi(self) -> np.ndarray:
         """diag(Nᵀ K_cc N) without the coupling of the components of one node."""
@@ -99,6 +116,7 @@ def warping_mode(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, side: str, *,
                                f"stopped at relative residual {res:.2e} after {it} iterations "
                                f"(solver.warping_rtol = {rtol:g})")
     mode = -field.extend(ksp, a)
+    field.destroy()
     return WarpingResult(side=side, mode=mode, iterations=it, solves=field.solves,
                          residual=res)
 
