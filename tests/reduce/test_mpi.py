@@ -26,6 +26,8 @@ def test_two_ranks_give_the_same_matrices(tmp_path):
     spec = write_spec(tmp_path / "c.toml", "box.msh", """
 [modes]
 normal = 3
+[output]
+modes_file = "modes.bp"
 """).read_text()
     spec = spec.replace('group = "p"', 'group = "p"\nwarping = true')
     spec = spec.replace('group = "q"', 'group = "q"\nwarping = true')
@@ -37,6 +39,7 @@ normal = 3
     one = superelement_file.read(tmp_path / "one.h5")
     two = superelement_file.read(tmp_path / "two.h5")
     assert two.provenance["software"]["mpi_size"] == 2
+    assert (tmp_path / "modes.bp").is_dir()
     assert one.eta_names == two.eta_names
     for name in ("S_bar", "M_bar"):
         a, b = getattr(one, name), getattr(two, name)
