@@ -193,7 +193,8 @@ def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages):
         if not ispec.warping:
             continue
         w = warping_mode(problem, ksp, V, side, rtol=spec.solver.warping_rtol,
-                         max_it=spec.solver.warping_max_it)
+                         max_it=spec.solver.warping_max_it,
+                         coarse_degree=spec.solver.warping_coarse_degree)
         name = f"warping_{side}"
         columns.append(w.mode[:, None])
         names.append(name)

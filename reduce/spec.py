@@ -112,7 +112,8 @@ class SolverSpec:
 
     ``blr``/``blr_tolerance``: MUMPS block low-rank factorisation (ICNTL(35), CNTL(7)).
     ``eigen_tolerance``: SLEPc tolerance and bound on each pair's relative error.
-    ``warping_rtol``/``warping_max_it``: CG on the interface-normal Schur complement.
+    ``warping_rtol``/``warping_max_it``: CG on the interface-normal Schur complement;
+    ``warping_coarse_degree``: degree of its polynomial deflation space (−1: none).
     """
 
     blr: bool = False
@@ -120,6 +121,7 @@ class SolverSpec:
     eigen_tolerance: float = 1e-10
     warping_rtol: float = 1e-11
     warping_max_it: int = 5000
+    warping_coarse_degree: int = 4
 
 
 @dataclass(frozen=True)
@@ -313,15 +315,20 @@ def _output(t: dict, base: Path) -> OutputSpec:
 
 def _solver(t: dict) -> SolverSpec:
     _no_unknown(t, {"blr", "blr_tolerance", "eigen_tolerance", "warping_rtol",
-                    "warping_max_it"}, "solver")
+                    "warping_max_it", "warping_coarse_degree"}, "solver")
     blr = t.get("blr", False)
     if not isinstance(blr, bool):
         raise SpecError(f"spec: solver.blr must be true or false, got {blr!r}")
     it = t.get("warping_max_it", 5000)
     if isinstance(it, bool) or not isinstance(it, int) or it < 1:
         raise SpecError(f"spec: solver.warping_max_it must be a positive integer, got {it!r}")
+    deg = t.get("warping_coarse_degree", 4)
+    if isinstance(deg, bool) or not isinstance(deg, int) or not -1 <= deg <= 10:
+        raise SpecError(f"spec: solver.warping_coarse_degree must be an integer in [-1, 10], "
+                        f"got {deg!r}")
     return SolverSpec(
-        blr=blr, blr_tolerance=_number(t, "blr_tolerance", "solver", 1e-8, positive=True),
+        warping_coarse_degree=deg, blr=blr,
+        blr_tolerance=_number(t, "blr_tolerance", "solver", 1e-8, positive=True),
         eigen_tolerance=_number(t, "eigen_tolerance", "solver", 1e-10, positive=True),
         warping_rtol=_number(t, "warping_rtol", "solver", 1e-11, positive=True),
         warping_max_it=it)
@@ -362,4 +369,5 @@ spec file keys (TOML; lengths in mesh.length_unit, material constants in SI):
     eigen_tolerance  SLEPc tolerance of the normal modes (default 1e-10)
     warping_rtol     CG tolerance of the warping Schur complement (default 1e-11)
     warping_max_it   CG iteration limit (default 5000)
+    warping_coarse_degree  polynomial degree of the CG deflation space (default 4; -1: none)
 """

@@ -148,3 +148,17 @@ def test_interface_inclined_to_ex():
     assert k_rigid == pytest.approx(fe_torsion("q", node_q, False), rel=1e-9)
     assert k_free == pytest.approx(fe_torsion("q", node_q, True), rel=1e-8)
     assert eta == pytest.approx(-1.0, rel=1e-8)
+
+
+@pytest.mark.parametrize("m", [0, 1, 5])
+def test_deflated_pcg_solves_an_spd_system(m):
+    from reduce.modes.warping import _deflated_pcg
+
+    rng = np.random.default_rng(3)
+    Q, _ = np.linalg.qr(rng.standard_normal((40, 40)))
+    S = Q @ np.diag(np.logspace(-3, 0, 40)) @ Q.T
+    b = rng.standard_normal(40)
+    Z = np.linalg.qr(rng.standard_normal((40, m)))[0] if m else np.zeros((40, 0))
+    x, it, res = _deflated_pcg(lambda v: S @ v, b, 1.0 / np.diag(S), Z, S @ Z, 1e-12, 500)
+    assert res <= 1e-12 and it < 500
+    assert np.allclose(x, np.linalg.solve(S, b), rtol=1e-8, atol=1e-8 * np.abs(x).max())
