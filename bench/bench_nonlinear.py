@@ -8,6 +8,7 @@ Results (tables, timings) go to stdout; sweeps store CSV/HDF5 under bench/out/.
 
 import argparse
 import logging
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 
 from reduce.nonlinear.flexure import Flexure, flexure_model
 from reduce.nonlinear.model import Load
+from reduce.nonlinear.plot import plot_tracked
 from reduce.nonlinear.sweep import sweep
 
 OUT = Path(__file__).resolve().parent / "out"
@@ -60,14 +62,18 @@ def full_sweep(cells, n_modes=4, step=0.02):
     model = flexure_model(MPI.COMM_WORLD, cells)
     _say(f"cells {cells}: {model.layout.n_w_global} unknowns, "
          f"EI (beam) = {Flexure().bending_stiffness:.5f} N m²")
-    total = 0.0
+    total, csvs = 0.0, []
     n = round(0.4 / step)
     for sign in (1.0, -1.0):
         loads = [Load.moment_z(sign * step * k) for k in range(n + 1)]
         t0 = time.perf_counter()
         tag = "pos" if sign > 0 else "neg"
-        recs = sweep(model, loads, n_modes=n_modes,
-                     directory=OUT / f"flexure_{'x'.join(map(str, cells))}_{tag}")
+        directory = OUT / f"flexure_{'x'.join(map(str, cells))}_{tag}"
+        if MPI.COMM_WORLD.rank == 0:  # a timing run starts fresh (no resume)
+            shutil.rmtree(directory, ignore_errors=True)
+        MPI.COMM_WORLD.Barrier()
+        recs = sweep(model, loads, n_modes=n_modes, directory=directory)
+        csvs.append(directory / "steps.csv")
         dt = time.perf_counter() - t0
         total += dt
         _say(f"sweep {tag}: {len(loads)} steps, {dt:.1f} s "
@@ -77,6 +83,10 @@ def full_sweep(cells, n_modes=4, step=0.02):
                  f"tracked f = {np.round(rec.tracked, 2)} Hz, min MAC {rec.mac.min():.3f}")
         model = flexure_model(MPI.COMM_WORLD, cells)
     _say(f"total {total:.1f} s")
+    if MPI.COMM_WORLD.rank == 0:
+        png = plot_tracked(csvs, OUT / f"flexure_{'x'.join(map(str, cells))}.png",
+                           "Sect. 5.1 flexure, full solid (SVK)")
+        _say(f"figure: {png}")
 
 
 def main():

@@ -119,6 +119,7 @@ class NonlinearModel:
         dx = ufl.dx(metadata={"quadrature_degree": qdeg})
         f = ufl.Identity(3) + ufl.grad(self.u)
         energy = self.material.strain_energy(f) * dx
+        self._strain_energy_form = dolfinx.fem.form(energy)
         energy -= self.density * ufl.dot(self._gravity, self.u) * dx
         residual = ufl.derivative(energy, self.u, v)
         self._res_form = dolfinx.fem.form(residual)
@@ -203,6 +204,11 @@ class NonlinearModel:
         if self.layout.shift:
             out.array[:N_RIGID] -= self._rigid_force(load)
         return out
+
+    def strain_energy(self) -> float:
+        """U = ∫ ψ dX at the current state (collective): the energy scale of roundoff."""
+        local = dolfinx.fem.assemble_scalar(self._strain_energy_form)
+        return self.comm.allreduce(local, op=MPI.SUM)
 
     def _second_derivative_term(self, load: Load) -> np.ndarray:
         """Σ_i r_i ∂²u_i/∂w² (θ block) plus the point-mass gravity stiffness, 6 × 6, summed."""

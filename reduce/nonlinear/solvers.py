@@ -68,19 +68,20 @@ def newton(model: NonlinearModel, w: PETSc.Vec, load: Load, *, tol: float = 1e-1
     """Solve R_w(w) = 0 in place, starting from ``w``.
 
     Convergence: the energy norm |Δwᵀ R_w| (unit-consistent for mixed displacement and
-    rotation unknowns) drops below ``tol`` times its value at the first iteration, or the
-    residual is exactly balanced (‖R_w‖ ≤ 1e-14 ‖Q‖).  On failure ``w`` holds the last
-    iterate and the result says so; nothing is raised.
+    rotation unknowns) drops below ``tol`` times its value at the first iteration, or to
+    roundoff level, 1e-20 times the strain energy U (e.g. when starting from an
+    equilibrium, where the first value is roundoff already).  On failure ``w`` holds the
+    last iterate and the result says so; nothing is raised.
     """
     own_ksp = ksp is None
     ksp = ksp or direct_solver(model.comm)
     res, dw = model.create_w(), model.create_w()
     energy0 = None
-    floor = 1e-14 * max(np.linalg.norm(load.rigid), 1e-300)
     try:
         for it in range(1, max_iterations + 1):
             kw = model.tangent(w, load, residual=res)
             rnorm = res.norm()
+            floor = 1e-20 * abs(model.strain_energy())
             ksp.setOperators(kw)
             ksp.solve(res, dw)
             if ksp.getConvergedReason() < 0:
@@ -92,7 +93,7 @@ def newton(model: NonlinearModel, w: PETSc.Vec, load: Load, *, tol: float = 1e-1
             logger.debug("newton it %d: |R| = %.3e, |dw.R| = %.3e", it, rnorm, energy)
             if not np.isfinite(energy):
                 return NewtonResult(False, it, rnorm, energy, "non-finite update")
-            if energy <= tol * energy0 or rnorm <= floor or energy == 0.0:
+            if energy <= tol * energy0 or energy <= floor or energy == 0.0:
                 model.residual(w, load, out=res)
                 return NewtonResult(True, it, res.norm(), energy, "converged")
         return NewtonResult(False, max_iterations, rnorm, energy,

@@ -118,6 +118,9 @@ def test_end_moment_reproduces_the_elastica():
                         length * (1 - np.cos(phi)) / phi, 0.0])
         assert np.linalg.norm(q[:3] - tip) < 1e-2 * length
         assert abs(q[3]) < 1e-9 and abs(q[4]) < 1e-9
+    # restarting from the equilibrium (a resumed sweep) converges at once
+    again = newton(model, w, Load.moment_z(phi * ei / length))
+    assert again.success and again.iterations <= 2
 
 
 def test_clamped_and_interface_overlap_is_rejected():
