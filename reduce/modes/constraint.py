@@ -16,7 +16,7 @@ from petsc4py import PETSc
 
 import numpy as np
 
-from reduce import linalg
+from reduce import linalg, solvers
 from reduce.operators import rigid_body_modes
 from reduce.problem import Problem
 
@@ -52,14 +52,10 @@ def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray) -> np.
     B = -linalg.apply(problem.K, G)
     B[fixed] = G[fixed]
     Bm = linalg.dense(problem.K, B)
-    X = linalg.to_block(_block_solve(ksp, Bm))
+    Xm = solvers.block_solve(ksp, Bm)
+    X = linalg.to_block(Xm)
     Bm.destroy()
-    return X
-
-
-def _block_solve(ksp: PETSc.KSP, B: PETSc.Mat) -> PETSc.Mat:
-    X = B.duplicate()
-    ksp.matSolve(B, X)
+    Xm.destroy()
     return X
 
 
