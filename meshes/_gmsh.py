@@ -94,7 +94,9 @@ def write(path: str | Path) -> MeshInfo:
     """Check the mesh (positive Jacobians), write it as ``.msh`` 4.1 and summarise it.
 
     Only elements of physical groups are written (``Mesh.SaveAll = 0``), which is what
-    `dolfinx.io.gmsh.read_from_msh` expects: every cell in exactly one volume group.
+    `dolfinx.io.gmsh.read_from_msh` expects: every cell in exactly one volume group. When
+    that leaves out part of the mesh (`keep_groups`), the file is read back and its nodes
+    renumbered 1..N, which `dolfinx.io.gmsh.extract_geometry` requires.
     """
     path = Path(path)
     if path.suffix != ".msh":
@@ -104,8 +106,24 @@ def write(path: str | Path) -> MeshInfo:
     gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
     gmsh.option.setNumber("Mesh.SaveAll", 0)
     gmsh.write(str(path))
+    if info.num_nodes < len(gmsh.model.mesh.getNodes()[0]):
+        _renumber_file(path)
     logger.info("wrote %s: %d nodes, %d cells", path, info.num_nodes, info.num_cells)
     return info
+
+
+def _renumber_file(path: Path) -> None:
+    """Rewrite a ``.msh`` file with its nodes and elements numbered contiguously."""
+    current = gmsh.model.getCurrent()
+    gmsh.model.add(f"{current}.renumbered")
+    try:
+        gmsh.merge(str(path))
+        gmsh.model.mesh.renumberNodes()
+        gmsh.model.mesh.renumberElements()
+        gmsh.write(str(path))
+    finally:
+        gmsh.model.remove()
+        gmsh.model.setCurrent(current)
 
 
 def _measure(dim: int, entity: int) -> tuple[float, float]:
@@ -120,6 +138,39 @@ def _measure(dim: int, entity: int) -> tuple[float, float]:
     return total, det_min
 
 
+def keep_groups(names: Sequence[str]) -> None:
+    """Drop every physical group not in ``names``, so only their elements are written.
+
+    Used to write one section of a meshed assembly: its nodes then coincide with those of
+    the whole mesh, so neighbouring sections written this way share their interface nodes.
+
+    Raises:
+        MeshError: A name is not a physical group.
+    """
+    present = {gmsh.model.getPhysicalName(d, t): (d, t) for d, t in gmsh.model.getPhysicalGroups()}
+    missing = sorted(set(names) - set(present))
+    if missing:
+        raise MeshError(f"no physical groups {missing}; groups: {sorted(present)}")
+    drop = [dim_tag for name, dim_tag in present.items() if name not in names]
+    if drop:  # an empty list would remove all groups
+        gmsh.model.removePhysicalGroups(drop)
+
+
+def _grouped_cells() -> tuple[int, np.ndarray]:
+    """(gmsh element type, node tags per cell) of the 3-D elements in physical groups."""
+    found, nodes = set(), []
+    for _, tag in gmsh.model.getPhysicalGroups(3):
+        for entity in gmsh.model.getEntitiesForPhysicalGroup(3, tag):
+            etypes, _, enodes = gmsh.model.mesh.getElements(3, entity)
+            found.update(int(t) for t in etypes)
+            nodes.extend(np.asarray(n) for n in enodes)
+    if len(found) != 1:
+        raise MeshError(f"expected one 3-D element type in the groups, found {sorted(found)}")
+    etype = found.pop()
+    per_cell = gmsh.model.mesh.getElementProperties(etype)[3]
+    return etype, np.concatenate(nodes).reshape(-1, per_cell)
+
+
 def _summary(path: Path) -> MeshInfo:
     groups, measures = {}, {}
     for dim, tag in gmsh.model.getPhysicalGroups():
@@ -131,15 +182,12 @@ def _summary(path: Path) -> MeshInfo:
             if dim == 3 and det_min <= 0.0:
                 raise MeshError(f"volume {entity} of group {name!r} has an inverted element")
             measures[name] += value
-    types_3d = gmsh.model.mesh.getElementTypes(3)
-    if len(types_3d) != 1:
-        raise MeshError(f"expected one 3-D element type, found gmsh types {list(types_3d)}")
-    name_3d, _, order, nodes_per_cell, _, _ = gmsh.model.mesh.getElementProperties(types_3d[0])
+    etype, cells = _grouped_cells()
+    name_3d, _, order, nodes_per_cell, _, _ = gmsh.model.mesh.getElementProperties(etype)
     family = gmsh.model.mesh.getElementType(name_3d.split()[0], 1)
-    cells, nodes = gmsh.model.mesh.getElementsByType(types_3d[0])
-    used = np.unique(nodes)
-    _, coords, _ = gmsh.model.mesh.getNodesByElementType(types_3d[0])
-    coords = np.asarray(coords).reshape(-1, 3)
+    used = np.unique(cells)
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    coords = np.asarray(coords).reshape(-1, 3)[np.isin(tags, used)]
     volume = sum(m for n, m in measures.items() if groups[n][0] == 3)
     return MeshInfo(
         path=path,

@@ -31,6 +31,7 @@ def build(
     divisions: Sequence[int] | None = None,
     n_sections: int = 1,
     section_prefix: str = "sec",
+    only_section: int = 0,
 ) -> MeshInfo:
     """Mesh the bar and write it to ``path`` (gmsh ``.msh`` 4.1).
 
@@ -48,15 +49,21 @@ def build(
         n_sections: Number of equal sections along x (volume groups); 1 gives one group
             ``"solid"``.
         section_prefix: Name prefix of the section volume groups (``"sec"`` → ``"sec_1"``).
+        only_section: 0 writes the whole bar; k in 1..n writes section k only, with the facet
+            groups that bound it (``p`` or ``cut_{k-1}``, ``cut_k`` or ``q``), from the mesh of
+            the whole bar: neighbouring sections written this way share their cut nodes.
 
     Returns:
         The mesh summary.
 
     Raises:
-        MeshError: A non-positive dimension or size, or divisions that do not fit.
+        MeshError: A non-positive dimension or size, divisions that do not fit, or
+            ``only_section`` outside 0..n_sections.
     """
     cell = Cell(cell)
     _check_positive(l=l, h=h, t=t, element_size=element_size, n_sections=n_sections)
+    if not 0 <= only_section <= n_sections:
+        raise MeshError(f"only_section must be in 0..{n_sections}, got {only_section}")
     names = (
         [groups.SOLID]
         if n_sections == 1
@@ -70,7 +77,17 @@ def build(
         else:
             gmsh.option.setNumber("Mesh.MeshSizeMax", element_size)
         _gmsh.generate(order=2)
+        if only_section:
+            _gmsh.keep_groups(_section_groups(names, only_section))
         return _gmsh.write(path)
+
+
+def _section_groups(names: Sequence[str], k: int) -> list[str]:
+    """Volume group of section k and the facet groups at its two ends."""
+    n = len(names)
+    start = groups.P if k == 1 else groups.cut(k - 1)
+    end = groups.Q if k == n else groups.cut(k)
+    return [names[k - 1], start, end]
 
 
 def _check_positive(**values: float) -> None:

@@ -24,6 +24,11 @@ from meshes.info import Cell, MeshInfo
 
 A, B, AB = "A", "B", "AB"
 AB_TAG = groups.cut_tag(1)
+_PARTS = {
+    "both": (A, B, groups.P, AB, groups.Q),
+    "A": (A, groups.P, AB),
+    "B": (B, AB, groups.Q),
+}
 
 
 def section_area(r_outer: float, t: float, slit_angle_deg: float) -> float:
@@ -43,6 +48,7 @@ def build(
     cell: Cell | str = Cell.HEX,
     element_size: float = 0.004,
     n_wall: int = 2,
+    part: str = "both",
 ) -> MeshInfo:
     """Mesh the tube and write it to ``path``.
 
@@ -56,14 +62,20 @@ def build(
         cell: ``"hex"`` (structured 27-node hexahedra, default) or ``"tet"`` (10-node).
         element_size: Element edge along the axis and the circumference [m] (tets: largest).
         n_wall: Hex only: elements through the wall.
+        part: ``"both"``, or ``"A"`` / ``"B"`` to write one section only (groups A, p, AB or
+            B, AB, q) from the mesh of the whole tube, so that the nodes on AB of the two
+            files coincide (the separate FE models of steps 4 and 5 of Sect. 4.2).
 
     Returns:
         The mesh summary; `section_area` × (l_A + l_B) is the analytic volume.
 
     Raises:
-        MeshError: A non-positive size, ``t >= r_outer`` or a slit angle outside (0, 180).
+        MeshError: A non-positive size, ``t >= r_outer``, a slit angle outside (0, 180) or an
+            unknown ``part``.
     """
     cell = Cell(cell)
+    if part not in _PARTS:
+        raise MeshError(f"open_tube: part must be one of {sorted(_PARTS)}, got {part!r}")
     _check(r_outer, t, slit_angle_deg, l_A, l_B, element_size, n_wall)
     with _gmsh.session("open_tube"):
         faces = _cross_section(r_outer, t, slit_angle_deg)
@@ -80,6 +92,7 @@ def build(
         _gmsh.add_group(2, _gmsh.entities_on_plane(0, l_A + l_B), groups.Q, groups.Q_TAG)
         _gmsh.add_group(2, _gmsh.entities_on_plane(0, l_A), AB, AB_TAG)
         _gmsh.generate(order=2)
+        _gmsh.keep_groups(_PARTS[part])
         return _gmsh.write(path)
 
 

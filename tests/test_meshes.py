@@ -61,15 +61,24 @@ def _component_coarse(path: Path):
     return info, expected, 1e-5
 
 
-def _tube(path: Path, cell: str):
-    r, t, slit, l_a, l_b = 0.02, 0.002, 30.0, 0.06, 0.04
-    info = open_tube.build(
-        path, r_outer=r, t=t, slit_angle_deg=slit, l_A=l_a, l_B=l_b, cell=cell, element_size=0.008
-    )
+TUBE = dict(r_outer=0.02, t=0.002, slit_angle_deg=30.0, l_A=0.06, l_B=0.04, element_size=0.008)
+
+
+def _tube(path: Path, cell: str, part: str = "both"):
+    info = open_tube.build(path, cell=cell, part=part, **TUBE)
+    r, t = TUBE["r_outer"], TUBE["t"]
     # Annular sector (π − α)(r_o² − r_i²), α = 15°, independent of open_tube.section_area.
     area = (math.pi - math.pi / 12) * (r**2 - (r - t) ** 2)
-    expected = {"A": area * l_a, "B": area * l_b, "p": area, "q": area, "AB": area}
+    expected = {"A": area * TUBE["l_A"], "B": area * TUBE["l_B"], "p": area, "q": area, "AB": area}
+    kept = {"both": expected, "A": ("A", "p", "AB"), "B": ("B", "AB", "q")}[part]
+    expected = {name: expected[name] for name in kept}
     return info, expected, 1e-4  # arcs of a coarse P2 mesh: O(h^4) chord error
+
+
+def _block_section_2(path: Path):
+    l, h, t = 0.3, 0.05, 0.01  # noqa: E741
+    info = block.build(path, l=l, h=h, t=t, element_size=0.02, n_sections=3, only_section=2)
+    return info, {"sec_2": l * h * t / 3, "cut_1": h * t, "cut_2": h * t}, REL
 
 
 CASES = {
@@ -79,6 +88,9 @@ CASES = {
     "component_coarse": _component_coarse,
     "tube_hex": lambda path: _tube(path, "hex"),
     "tube_tet": lambda path: _tube(path, "tet"),
+    "tube_tet_A": lambda path: _tube(path, "tet", "A"),
+    "tube_tet_B": lambda path: _tube(path, "tet", "B"),
+    "block_section_2": _block_section_2,
 }
 
 
@@ -153,6 +165,14 @@ def test_flexure_refuses_one_element_through_thickness(tmp_path):
         sheet_flexure.build(tmp_path / "bad.msh", n_thickness=1)
 
 
+def test_tube_parts_split_the_whole_tube(built):
+    whole, _, _ = built["tube_tet"]
+    part_a, _, _ = built["tube_tet_A"]
+    part_b, _, _ = built["tube_tet_B"]
+    assert part_a.num_cells + part_b.num_cells == whole.num_cells
+    assert part_a.bbox[1][0] == pytest.approx(TUBE["l_A"]) == part_b.bbox[0][0]
+
+
 def test_cli_writes_the_mesh(tmp_path, capsys):
     out = tmp_path / "cli.msh"
     argv = ["block", "--out", str(out), "--cell", "hex", "--divisions", "2", "1", "1"]
@@ -180,10 +200,31 @@ def test_dolfinx_reads_groups_serial(built, name):
     info, expected, rel = built[name]
     data = dolfinx_io.load(info.path)
     assert data.facet_tags is not None
-    assert {"p", "q"} <= set(data.physical_groups)
+    assert set(data.physical_groups) == set(expected)
     measures = dolfinx_io.group_measures(data)
     for group, value in expected.items():
         assert measures[group] == pytest.approx(value, rel=rel), group
+
+
+def _facet_node_coordinates(path: Path, group: str) -> np.ndarray:
+    import dolfinx
+
+    from meshes import dolfinx_io
+
+    data = dolfinx_io.load(path)
+    tag = data.physical_groups[group].tag
+    nodes = dolfinx.mesh.entities_to_geometry(data.mesh, 2, data.facet_tags.find(tag))
+    x = np.unique(data.mesh.geometry.x[np.unique(nodes)].round(12), axis=0)
+    return x[np.lexsort(x.T)]
+
+
+@pytest.mark.petsc
+def test_tube_parts_share_the_nodes_of_ab(built):
+    # Steps 4 and 5 of Sect. 4.2 prescribe the same interface displacements to A and B.
+    from_a = _facet_node_coordinates(built["tube_tet_A"][0].path, "AB")
+    from_b = _facet_node_coordinates(built["tube_tet_B"][0].path, "AB")
+    assert from_a.shape == from_b.shape and len(from_a) > 50
+    assert np.array_equal(from_a, from_b)
 
 
 @pytest.mark.petsc
@@ -211,9 +252,21 @@ def test_cut_surfaces_are_interior_facets(built, name):
         assert exterior == 0.0, group
 
 
+# One of each kind (tets, hexes with cuts, thin bricks, curved hexes, a part written from a
+# larger mesh) keeps the mpiexec start-up cost down; the serial test covers every case.
+MPI_CASES = [
+    "block_tet",
+    "block_hex_sections",
+    "flexure_coarse",
+    "component_coarse",
+    "tube_hex",
+    "tube_tet_B",
+]
+
+
 @pytest.mark.petsc
 @pytest.mark.mpi
-@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("name", MPI_CASES)
 def test_dolfinx_reads_groups_on_two_ranks(built, name):
     info, expected, rel = built[name]
     mpiexec = shutil.which("mpiexec", path=str(Path(sys.executable).parent)) or "mpiexec"
