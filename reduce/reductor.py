@@ -24,7 +24,7 @@ from reduce.errors import ReduceError, SpecError
 from reduce.mesh import ComponentMesh, cell_type_name, generate_mesh, read_mesh
 from reduce.modes.constraint import constraint_modes
 from reduce.modes.normal import normal_modes
-from reduce.modes.warping import interface_trace, warping_mode
+from reduce.modes.warping import interface_trace, warping_modes
 from reduce.problem import Problem, build_problem
 from reduce.spec import Spec, load_spec, spec_from_dict
 
@@ -188,19 +188,18 @@ def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages):
     stages.done("constraint_modes")
     columns, names, kinds = [V], list(MU_NAMES), []
     traces, warping_info = {}, {}
-    for side in ("p", "q"):
-        ispec = spec.interfaces[side]
-        if not ispec.warping:
-            continue
-        w = warping_mode(problem, ksp, V, side, rtol=spec.solver.warping_rtol,
-                         max_it=spec.solver.warping_max_it,
-                         coarse_degree=spec.solver.warping_coarse_degree)
-        name = f"warping_{side}"
+    sides = [s for s in ("p", "q") if spec.interfaces[s].warping]
+    results = warping_modes(problem, ksp, V, sides, rtol=spec.solver.warping_rtol,
+                            max_it=spec.solver.warping_max_it,
+                            coarse_degree=spec.solver.warping_coarse_degree)
+    for w in results:
+        name = f"warping_{w.side}"
         columns.append(w.mode[:, None])
         names.append(name)
-        kinds.append(f"deformable_{side}")
-        traces[name] = interface_trace(problem, side, w.mode, ispec.identifier)
-        warping_info[name] = {"cg_iterations": w.iterations, "solves": w.solves,
+        kinds.append(f"deformable_{w.side}")
+        traces[name] = interface_trace(problem, w.side, w.mode,
+                                       spec.interfaces[w.side].identifier)
+        warping_info[name] = {"cg_iterations": w.iterations, "solves_all_sides": w.solves,
                               "relative_residual": w.residual}
     if warping_info:
         stages.done("warping_modes")

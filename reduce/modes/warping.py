@@ -11,8 +11,10 @@ interface clamped:
   amplitudes solve the interface Schur complement system
   S_N a = −Nᵀ (K u_rigid)_c,   S_N = Nᵀ (K_cc − K_cf K_ff⁻¹ K_fc) N,
   by deflated Jacobi-preconditioned CG; every product with S_N is one solve with
-  the clamped factorisation (K_ff⁻¹ is exactly what it applies; the single-vector
-  form of ``solve_dirichlet``), so no second factorisation is needed.  The
+  the clamped factorisation (K_ff⁻¹ is exactly what it applies), so no second
+  factorisation is needed.  The CGs of both sides run in lockstep, so each step
+  is one block solve with two right-hand sides (MatMatSolve shares the passes
+  over the factor).  The
   deflation space Z holds the polynomial normal fields s^a t^b (a + b ≤ degree,
   in-plane coordinates s, t): S_N Z costs one block solve, the coarse (Galerkin)
   solution comes first, and CG only iterates on what is left, without the smooth
@@ -63,55 +65,31 @@ class _NormalField:
         counts = problem.comm.allgather(len(problem.dofs[side].owned))
         self.offset = int(sum(counts[: problem.comm.rank]))
         self.count = counts[problem.comm.rank]
-        self.size = int(sum(counts))
-        self.solves = 0
-        self.fixed = problem.clamped_dofs
-        self._z, self._b = problem.K.createVecs()
-        self._x, self._kw = problem.K.createVecs()
 
     def gather(self, local: np.ndarray) -> np.ndarray:
         return np.concatenate(self.problem.comm.allgather(local))
 
-    def normal_part(self, u: np.ndarray) -> np.ndarray:
-        """Nᵀ u on the interface, gathered (length = number of interface nodes)."""
-        return self.gather(u[self.dofs].reshape(-1, 3) @ self.n)
+    def normal_part(self, U: np.ndarray) -> np.ndarray:
+        """Nᵀ U on the interface for a block U (n_owned, m), gathered -> (k, m)."""
+        local = np.einsum("ijk,j->ik", U[self.dofs].reshape(-1, 3, U.shape[1]), self.n)
+        return self.gather(local)
 
-    def extend(self, ksp: PETSc.KSP, a: np.ndarray) -> np.ndarray:
-        """E a: the harmonic extension of the normal field N a (owned values).
+    def scatter(self, A: np.ndarray) -> np.ndarray:
+        """The block of normal fields N A (n_owned, m) for replicated amplitudes A (k, m)."""
+        mine = A[self.offset: self.offset + self.count]
+        block = np.zeros((self.problem.n_owned, A.shape[1]))
+        block[self.dofs] = (mine[:, None, :] * self.n[None, :, None]).reshape(-1, A.shape[1])
+        return block
 
-        The single-vector form of :func:`solve_dirichlet`: b = −K z on the free rows,
-        b = z on the interface rows, x = K_clamped⁻¹ b.
-        """
-        z = self._z.getArray()
-        z[:] = 0.0
-        mine = a[self.offset: self.offset + self.count]
-        z[self.dofs] = np.outer(mine, self.n).ravel()
-        self.problem.K.mult(self._z, self._b)
-        b = self._b.getArray()
-        b *= -1.0
-        b[self.fixed] = z[self.fixed]
-        ksp.solve(self._b, self._x)
-        self.solves += 1
-        return self._x.getArray().copy()
-
-    def schur(self, ksp: PETSc.KSP, a: np.ndarray) -> np.ndarray:
-        """S_N a = Nᵀ (K E a)_c."""
-        self.extend(ksp, a)
-        self.problem.K.mult(self._x, self._kw)
-        return self.normal_part(self._kw.getArray())
-
-    def schur_block(self, ksp: PETSc.KSP, Z: np.ndarray) -> np.ndarray:
-        """S_N Z for a replicated block Z (k, m): one block solve."""
-        mine = Z[self.offset: self.offset + self.count]
-        block = np.zeros((self.problem.n_owned, Z.shape[1]))
-        block[self.dofs] = (mine[:, None, :] * self.n[None, :, None]).reshape(-1, Z.shape[1])
-        X = solve_dirichlet(self.problem, ksp, block)
-        KX = linalg.apply(self.problem.K, X)[self.dofs].reshape(-1, 3, Z.shape[1])
-        self.solves += Z.shape[1]
-        return self.gather(np.einsum("ijk,j->ik", KX, self.n))
+    def jacobi(self) -> np.ndarray:
+        """diag(Nᵀ K_cc N) without the coupling of the components of one node."""
+        d = self.problem.K.getDiagonal().getArray()
+        return self.gather(d[self.dofs].reshape(-1, 3) @ (self.n ** 2))
 
     def coarse_space(self, degree: int) -> np.ndarray:
         """Orthonormal polynomial fields s^a t^b, a + b ≤ degree, on the interface (k, m)."""
+        if degree < 0:
+            return np.zeros((self.gather(np.zeros(self.count)).size, 0))
         points = self.gather(self.problem.dofs[self.side].points)
         t1 = np.cross(self.n, np.eye(3)[int(np.argmin(np.abs(self.n)))])
         t1 /= np.linalg.norm(t1)
@@ -125,92 +103,112 @@ class _NormalField:
         rank = int(np.sum(np.abs(np.diag(R)) > 1e-10 * abs(R[0, 0])))
         return Q[:, :rank]
 
-    def destroy(self) -> None:
-        for v in (self._z, self._b, self._x, self._kw):
-            v.destroy()
 
-    def jacobi(self) -> np.ndarray:
-        """diag(Nᵀ K_cc N) without the coupling of the components of one node."""
-        d = self.problem.K.getDiagonal().getArray()
-        return self.gather(d[self.dofs].reshape(-1, 3) @ (self.n ** 2))
+class _Extension:
+    """Harmonic extensions E A and Schur products S_N A for several sides, blocked."""
+
+    def __init__(self, problem: Problem, ksp: PETSc.KSP, fields: list[_NormalField]):
+        self.problem, self.ksp, self.fields = problem, ksp, fields
+        self.solves = 0
+
+    def extend(self, amplitudes: list[np.ndarray]) -> np.ndarray:
+        """[E_1 A_1, E_2 A_2, ...] as one block (one block solve)."""
+        block = np.hstack([f.scatter(A) for f, A in zip(self.fields, amplitudes, strict=True)])
+        self.solves += block.shape[1]
+        return solve_dirichlet(self.problem, self.ksp, block)
+
+    def schur(self, amplitudes: list[np.ndarray]) -> list[np.ndarray]:
+        """[S_N1 A_1, S_N2 A_2, ...] with S_N A = Nᵀ (K E A)_c."""
+        KX = linalg.apply(self.problem.K, self.extend(amplitudes))
+        out, start = [], 0
+        for f, A in zip(self.fields, amplitudes, strict=True):
+            out.append(f.normal_part(KX[:, start: start + A.shape[1]]))
+            start += A.shape[1]
+        return out
 
 
-def warping_mode(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, side: str, *,
-                 rtol: float = 1e-11, max_it: int = 5000,
-                 coarse_degree: int = 4) -> WarpingResult:
-    """W_d of one side (Eq. 4 with the outward normal), as a block column (n_owned,)."""
-    field = _NormalField(problem, side)
-    try:
-        u_rigid = V[:, ROTATION_COLUMNS[side]] @ field.n
-        b = -field.normal_part(linalg.apply(problem.K, u_rigid[:, None])[:, 0])
-        Z = field.coarse_space(coarse_degree) if coarse_degree >= 0 else np.zeros((len(b), 0))
-        SZ = field.schur_block(ksp, Z) if Z.shape[1] else Z
-        a, it, res = _deflated_pcg(lambda x: field.schur(ksp, x), b, 1.0 / field.jacobi(),
-                                   Z, SZ, rtol, max_it)
-        if res > rtol:
+def warping_modes(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, sides: list[str], *,
+                  rtol: float = 1e-11, max_it: int = 5000,
+                  coarse_degree: int = 4) -> list[WarpingResult]:
+    """W_d of the given sides (Eq. 4 with the outward normals), block columns (n_owned,)."""
+    if not sides:
+        return []
+    fields = [_NormalField(problem, s) for s in sides]
+    ext = _Extension(problem, ksp, fields)
+    u_rigid = np.column_stack([V[:, ROTATION_COLUMNS[f.side]] @ f.n for f in fields])
+    K_rigid = linalg.apply(problem.K, u_rigid)
+    rhs = [-f.normal_part(K_rigid[:, [j]])[:, 0] for j, f in enumerate(fields)]
+    Z = [f.coarse_space(coarse_degree) for f in fields]
+    SZ = ext.schur(Z) if sum(z.shape[1] for z in Z) else Z
+    solver = _LockstepDPCG(ext, rhs, [1.0 / f.jacobi() for f in fields], Z, SZ)
+    amplitudes, its, res = solver.solve(rtol, max_it)
+    for f, it, r in zip(fields, its, res, strict=True):
+        if r > rtol:
             raise ConvergenceError(
-                f"warping mode {side}: CG on the interface Schur complement stopped at "
-                f"relative residual {res:.2e} after {it} iterations "
+                f"warping mode {f.side}: CG on the interface Schur complement stopped at "
+                f"relative residual {r:.2e} after {it} iterations "
                 f"(solver.warping_rtol = {rtol:g})")
-        mode = -field.extend(ksp, a)
-    finally:
-        field.destroy()
-    return WarpingResult(side=side, mode=mode, iterations=it, solves=field.solves,
-                         residual=res)
+    modes = -ext.extend([a[:, None] for a in amplitudes])
+    return [WarpingResult(side=f.side, mode=modes[:, j], iterations=its[j],
+                          solves=ext.solves, residual=res[j]) for j, f in enumerate(fields)]
 
 
-def _deflated_pcg(apply, b, inv_diag, Z, SZ, rtol: float, max_it: int):
-    """Deflated PCG for S x = b with deflation space Z (SZ = S Z given).
+def warping_mode(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, side: str,
+                 **options) -> WarpingResult:
+    """W_d of one side; see :func:`warping_modes`."""
+    return warping_modes(problem, ksp, V, [side], **options)[0]
 
-    P = I − SZ E⁻¹ Zᵀ, E = Zᵀ S Z; x = Z E⁻¹ Zᵀ b + Pᵀ x̂ with x̂ from PCG on
-    P S x̂ = P b.  The iterated residual is the true one.  Returns (x, iterations,
-    relative residual); with an empty Z this is plain Jacobi-PCG.
+
+class _LockstepDPCG:
+    """Deflated Jacobi-PCG (Tang et al. 2009) for several systems S_j x_j = b_j at once.
+
+    For each system, with E = Zᵀ S Z and P = I − SZ E⁻¹ Zᵀ: x = Z E⁻¹ Zᵀ b + Pᵀ x̂,
+    x̂ from PCG on P S x̂ = P b; the iterated residual is the true one.  All systems
+    advance together so each step applies every S_j in one blocked product; a
+    converged system stops moving.
     """
-    norm_b = float(np.linalg.norm(b))
-    if norm_b == 0.0:
-        return np.zeros_like(b), 0, 0.0
-    if Z.shape[1]:
-        E = scipy.linalg.cho_factor(0.5 * (Z.T @ SZ + SZ.T @ Z))
 
-        def coarse(y):
-            return scipy.linalg.cho_solve(E, y)
-    else:
-        def coarse(y):
-            return y
+    def __init__(self, ext, rhs, inv_diag, Z, SZ):
+        self.ext, self.b, self.inv_diag, self.Z, self.SZ = ext, rhs, inv_diag, Z, SZ
+        self.E = [scipy.linalg.cho_factor(0.5 * (z.T @ sz + sz.T @ z)) if z.shape[1] else None
+                  for z, sz in zip(Z, SZ, strict=True)]
 
-    def project(y):
-        return y - SZ @ coarse(Z.T @ y)
+    def _coarse(self, j, y):
+        return scipy.linalg.cho_solve(self.E[j], y) if self.E[j] is not None else 0.0 * y
 
-    x_hat = np.zeros_like(b)
-    r = project(b)
-    res = float(np.linalg.norm(r)) / norm_b
-    it = 0
-    if res > rtol:
-        x_hat, it, res = _pcg_loop(lambda p: project(apply(p)), r, inv_diag, norm_b,
-                                   rtol, max_it)
-    x = Z @ coarse(Z.T @ b) + x_hat - Z @ coarse(SZ.T @ x_hat)
-    return x, it, res
+    def _project(self, j, y):
+        return y - self.SZ[j] @ self._coarse(j, self.Z[j].T @ y)
 
-
-def _pcg_loop(apply, r, inv_diag, norm_b: float, rtol: float, max_it: int):
-    """Jacobi-PCG from x = 0 with initial residual r; returns (x, iterations, residual)."""
-    x = np.zeros_like(r)
-    z = inv_diag * r
-    p = z.copy()
-    rz = float(r @ z)
-    res = float(np.linalg.norm(r)) / norm_b
-    for it in range(1, max_it + 1):
-        q = apply(p)
-        alpha = rz / float(p @ q)
-        x += alpha * p
-        r = r - alpha * q
-        res = float(np.linalg.norm(r)) / norm_b
-        if res <= rtol:
-            return x, it, res
-        z = inv_diag * r
-        rz, rz_old = float(r @ z), rz
-        p = z + (rz / rz_old) * p
-    return x, max_it, res
+    def solve(self, rtol: float, max_it: int):
+        n = len(self.b)
+        norm_b = [max(float(np.linalg.norm(b)), 1e-300) for b in self.b]
+        x = [np.zeros_like(b) for b in self.b]
+        r = [self._project(j, self.b[j]) for j in range(n)]
+        res = [float(np.linalg.norm(r[j])) / norm_b[j] for j in range(n)]
+        its = [0] * n
+        z = [self.inv_diag[j] * r[j] for j in range(n)]
+        p = [zj.copy() for zj in z]
+        rz = [float(r[j] @ z[j]) for j in range(n)]
+        for _ in range(max_it):
+            active = [j for j in range(n) if res[j] > rtol]
+            if not active:
+                break
+            q = self.ext.schur([p[j][:, None] if j in active else np.zeros((len(p[j]), 0))
+                                for j in range(n)])
+            for j in active:
+                w = self._project(j, q[j][:, 0])
+                alpha = rz[j] / float(p[j] @ w)
+                x[j] += alpha * p[j]
+                r[j] = r[j] - alpha * w
+                res[j] = float(np.linalg.norm(r[j])) / norm_b[j]
+                its[j] += 1
+                z[j] = self.inv_diag[j] * r[j]
+                rz_new = float(r[j] @ z[j])
+                p[j] = z[j] + (rz_new / rz[j]) * p[j]
+                rz[j] = rz_new
+        out = [self.Z[j] @ self._coarse(j, self.Z[j].T @ self.b[j]) + x[j]
+               - self.Z[j] @ self._coarse(j, self.SZ[j].T @ x[j]) for j in range(n)]
+        return out, its, res
 
 
 def interface_trace(problem: Problem, side: str, mode: np.ndarray,

@@ -151,14 +151,25 @@ def test_interface_inclined_to_ex():
 
 
 @pytest.mark.parametrize("m", [0, 1, 5])
-def test_deflated_pcg_solves_an_spd_system(m):
-    from reduce.modes.warping import _deflated_pcg
+def test_lockstep_deflated_pcg_solves_spd_systems(m):
+    from reduce.modes.warping import _LockstepDPCG
 
     rng = np.random.default_rng(3)
-    Q, _ = np.linalg.qr(rng.standard_normal((40, 40)))
-    S = Q @ np.diag(np.logspace(-3, 0, 40)) @ Q.T
-    b = rng.standard_normal(40)
-    Z = np.linalg.qr(rng.standard_normal((40, m)))[0] if m else np.zeros((40, 0))
-    x, it, res = _deflated_pcg(lambda v: S @ v, b, 1.0 / np.diag(S), Z, S @ Z, 1e-12, 500)
-    assert res <= 1e-12 and it < 500
-    assert np.allclose(x, np.linalg.solve(S, b), rtol=1e-8, atol=1e-8 * np.abs(x).max())
+    systems = []
+    for n, spread in ((40, 3), (25, 5)):
+        Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+        systems.append(Q @ np.diag(np.logspace(-spread, 0, n)) @ Q.T)
+
+    class Ext:
+        def schur(self, blocks):
+            return [S @ A for S, A in zip(systems, blocks, strict=True)]
+
+    b = [rng.standard_normal(len(S)) for S in systems]
+    Z = [np.linalg.qr(rng.standard_normal((len(S), m)))[0] if m else np.zeros((len(S), 0))
+         for S in systems]
+    solver = _LockstepDPCG(Ext(), b, [1.0 / np.diag(S) for S in systems], Z, Ext().schur(Z))
+    x, its, res = solver.solve(1e-12, 1000)
+    for S, bj, xj, it, r in zip(systems, b, x, its, res, strict=True):
+        assert r <= 1e-12 and it < 1000
+        exact = np.linalg.solve(S, bj)
+        assert np.abs(xj - exact).max() < 1e-6 * np.abs(exact).max()
