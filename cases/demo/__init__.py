@@ -1,0 +1,1 @@
+"""The default job: reduce the embedded component, run a mechanism, compare with full FE."""
