@@ -71,14 +71,16 @@ class _NormalField:
 
     def normal_part(self, U: np.ndarray) -> np.ndarray:
         """Nᵀ U on the interface for a block U (n_owned, m), gathered -> (k, m)."""
-        local = np.einsum("ijk,j->ik", U[self.dofs].reshape(-1, 3, U.shape[1]), self.n)
+        local = np.einsum("ijk,j->ik", U[self.dofs].reshape(self.count, 3, U.shape[1]),
+                          self.n)
         return self.gather(local)
 
     def scatter(self, A: np.ndarray) -> np.ndarray:
         """The block of normal fields N A (n_owned, m) for replicated amplitudes A (k, m)."""
         mine = A[self.offset: self.offset + self.count]
         block = np.zeros((self.problem.n_owned, A.shape[1]))
-        block[self.dofs] = (mine[:, None, :] * self.n[None, :, None]).reshape(-1, A.shape[1])
+        block[self.dofs] = (mine[:, None, :] * self.n[None, :, None]).reshape(
+            3 * self.count, A.shape[1])
         return block
 
     def jacobi(self) -> np.ndarray:
