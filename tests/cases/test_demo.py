@@ -17,7 +17,7 @@ from dynamics.superelement_file import read
 pytestmark = pytest.mark.petsc
 
 #: Two normal modes against FE, modes 1–4: the reduction error must stay well below the 0.5 %
-#: accepted from the discretisation (the paper's SE-CF2 is within 0.05 % for its mode 4).
+#: accepted from the discretisation (measured: at most 6e-4, in the in-plane mode 3).
 TOLERANCE = 1e-3
 
 
