@@ -90,3 +90,18 @@ def test_s_bar_is_the_elastic_part_of_the_full_projection(result):
 
 def test_one_factorization_serves_all_stages(result):
     assert result.checks["factorizations"] == 1
+
+
+def test_dependent_modes_are_named():
+    from reduce.checks import check_independent
+    from reduce.errors import LinearDependenceError
+
+    rng = np.random.default_rng(0)
+    X = rng.standard_normal((50, 4))
+    X = np.column_stack([X, X[:, 1] - 2 * X[:, 3]])  # the fifth mode is a combination
+    names = ["a", "b", "c", "d", "e"]
+    with pytest.raises(LinearDependenceError, match=r"\['b', 'd', 'e'\]"):
+        check_independent(X.T @ X, names, "test")
+    assert check_independent(X[:, :4].T @ X[:, :4], names[:4], "test") > 1e-3
+    with pytest.raises(LinearDependenceError, match=r"\['c'\] are zero"):
+        check_independent(np.diag([1.0, 2.0, 0.0]), names[:3], "test")
