@@ -147,7 +147,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
                         help=f"output folder (default {DEFAULT_OUT})")
     parser.add_argument("--element-size", type=float, default=6.0, metavar="MM",
-                        help="largest element edge [mm] (default 6; 3 takes a few minutes)")
+                        help="largest element edge [mm] (default 6; 3 takes about 20 s)")
     parser.add_argument("--normal-modes", type=int, default=4, metavar="N",
                         help="fixed-interface normal modes of the superelement (default 4)")
     parser.add_argument("--frequencies", type=int, default=6, metavar="K",
