@@ -20,7 +20,7 @@ import numpy as np
 
 from dynamics.superelement_file import MU_E_INDEX, MU_NAMES, SuperelementData
 from reduce import checks, linalg, output, solvers
-from reduce.errors import ReduceError, SpecError
+from reduce.errors import LinearDependenceError, ReduceError, SpecError
 from reduce.mesh import ComponentMesh, cell_type_name, generate_mesh, read_mesh
 from reduce.modes.constraint import constraint_modes
 from reduce.modes.normal import normal_modes
@@ -29,6 +29,10 @@ from reduce.problem import Problem, build_problem
 from reduce.spec import Spec, load_spec, spec_from_dict
 
 logger = logging.getLogger(__name__)
+
+#: Smallest share of the rigid-torsion energy a warping mode must release (see
+#: :func:`_warping_energy`).
+WARPING_SHARE_MIN = 1e-10
 
 #: progress(stage, seconds) is called on every rank after each stage.
 Progress = Callable[[str, float], None]
@@ -159,6 +163,7 @@ def _reduce(problem: Problem, spec: Spec, stages: _Stages, write: bool,
     factorizations = problem.comm.allreduce(solvers.factorization_count() - count0,
                                             op=MPI.MAX)
     K_hat, M_bar, S_bar, found = _project(problem, basis, names)
+    found |= _warping_energy(problem, K_hat, names)
     stages.done("projection")
     found |= {"factorizations": int(factorizations)} | extra["checks"]
     if factorizations != 1:
@@ -216,6 +221,29 @@ def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages):
     extra = {"traces": traces, "warping": warping_info, "frequencies": freqs,
              "checks": {"normal_mode_mass_orthonormality": mass_error}}
     return np.hstack(columns), names, kinds, extra
+
+
+def _warping_energy(problem: Problem, K_hat: np.ndarray, names: list[str]) -> dict:
+    """Share of the rigid-torsion strain energy that freeing the interface releases.
+
+    With u_free = u_rigid − W_d and u_free K-orthogonal to W_d, W_dᵀKW_d / u_rigidᵀKu_rigid
+    = 1 − k_free / k_rigid.  A (numerically) zero share means the interface does not
+    warp, and the coordinate would be spurious.
+    """
+    found = {}
+    for side, offset in (("p", 3), ("q", 9)):
+        name = f"warping_{side}"
+        if name not in names:
+            continue
+        mu = np.zeros(12)
+        mu[offset: offset + 3] = problem.interfaces[side].normal
+        share = K_hat[names.index(name), names.index(name)] / (mu @ K_hat[:12, :12] @ mu)
+        found[f"{name}_energy_share"] = float(share)
+        if share < WARPING_SHARE_MIN:
+            raise LinearDependenceError(
+                f"{name}: freeing the interface releases only {share:.1e} of the torsional "
+                f"strain energy; the interface does not warp (set warping = false)")
+    return found
 
 
 def _project(problem: Problem, basis: np.ndarray, names: list[str]):

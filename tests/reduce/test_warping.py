@@ -100,6 +100,8 @@ def test_free_warping_matches_the_fe_solution_with_a_free_interface(result, side
     assert k_rigid == pytest.approx(fe_torsion(side, CENTROID[side], False), rel=1e-9)
     assert k_free == pytest.approx(fe_torsion(side, CENTROID[side], True), rel=1e-8)
     assert k_free < 0.7 * k_rigid  # warping restraint matters for this short sheet
+    share = result.checks[f"warping_{side}_energy_share"]
+    assert share == pytest.approx(1 - k_free / k_rigid, rel=1e-8)
     # the sign convention: W_d = (rigid torsion) − (free-normal torsion), so the free
     # interface is reached at η = −1
     assert eta == pytest.approx(-1.0, rel=1e-8)
