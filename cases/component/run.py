@@ -16,11 +16,11 @@ from pathlib import Path
 
 from cases.component import report
 from cases.component.case import COARSE, FULL, Case
-from cases.component.errors import CaseError
+from cases.component.errors import CaseError, serial_only
 from cases.component.study import MeshStudy, Progress, run_mesh
 
-#: Outputs of the full run (committed) and of ``--coarse`` (not committed).
-DEFAULT_OUT = Path("docs/cases/component")
+#: Outputs of the full run (committed, in the repository) and of ``--coarse`` (not committed).
+DEFAULT_OUT = Path(__file__).resolve().parents[2] / "docs" / "cases" / "component"
 COARSE_OUT = Path("out/component/coarse")
 DEFAULT_WORK = Path("out/component")
 
@@ -51,7 +51,12 @@ def _quiet(_: str) -> None:
 
 def main(case: Case = FULL, out: Path | None = DEFAULT_OUT, work: Path = DEFAULT_WORK,
          progress: Progress = _quiet) -> ComponentResult:
-    """Run the case; write the CSV files and the plot to ``out`` (None: write nothing)."""
+    """Run the case; write the CSV files and the plot to ``out`` (None: write nothing).
+
+    Raises:
+        CaseError: Started on more than one MPI process (the case runs serially).
+    """
+    serial_only("cases component")
     study = run_mesh(case, case.element_size, Path(work), progress)
     refined, change = None, float("nan")
     if case.refined_size is not None:

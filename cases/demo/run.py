@@ -26,7 +26,7 @@ from mpi4py import MPI
 import numpy as np
 
 from cases.component.case import Case
-from cases.component.errors import CaseError
+from cases.component.errors import CaseError, serial_only
 from cases.component.fullfe import full_modes
 from cases.component.study import reduction_spec
 from cases.component.superelement import se_modes, truncate
@@ -84,7 +84,12 @@ def _quiet(_: str) -> None:
 
 def main(out: Path = DEFAULT_OUT, element_size: float = 0.006, normal_modes: int = 4,
          n_frequencies: int = 6, progress: Callable[[str], None] = _quiet) -> DemoResult:
-    """Run the demo (serial) and write its files to ``out``."""
+    """Run the demo (serial) and write its files to ``out``.
+
+    Raises:
+        CaseError: An option out of range, or more than one MPI process.
+    """
+    serial_only("cases demo")
     check_options(element_size, normal_modes, n_frequencies)
     case = Case(element_size=element_size, refined_size=None)
     out = Path(out)

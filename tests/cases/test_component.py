@@ -97,3 +97,19 @@ def test_cli_refuses_unknown_options(capsys):
         cli(["--bogus"])
     assert exc.value.code == 2
     assert "--bogus" in capsys.readouterr().err
+
+
+def test_report_files_hold_the_study(study, tmp_path):
+    import csv
+
+    from cases.component import report
+
+    rows = list(csv.DictReader(open(report.write_frequencies_csv(study, tmp_path / "f.csv"))))
+    assert [float(r["fe_hz"]) for r in rows] == pytest.approx(study.fe[:6], rel=1e-5)
+    assert [float(r["SE-CF6_mac"]) for r in rows] == pytest.approx(
+        study.pairings["SE-CF6"].mac, abs=1e-4)
+    conv = list(csv.DictReader(open(report.write_convergence_csv(study, tmp_path / "c.csv"))))
+    assert len(conv) == study.sorted_se.shape[0]
+    assert report.max_refinement_change(study, study) == 0.0
+    assert report.plot_convergence(study, tmp_path / "c.png").read_bytes()[:4] == b"\x89PNG"
+    assert "| 6 |" in report.markdown_table(study)
