@@ -66,7 +66,7 @@ def full_sweep(cells, n_modes=4, step=0.02):
     n = round(0.4 / step)
     for sign in (1.0, -1.0):
         loads = [Load.moment_z(sign * step * k) for k in range(n + 1)]
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         tag = "pos" if sign > 0 else "neg"
         directory = OUT / f"flexure_{'x'.join(map(str, cells))}_{tag}"
         if MPI.COMM_WORLD.rank == 0:  # a timing run starts fresh (no resume)
@@ -74,10 +74,12 @@ def full_sweep(cells, n_modes=4, step=0.02):
         MPI.COMM_WORLD.Barrier()
         recs = sweep(model, loads, n_modes=n_modes, directory=directory)
         csvs.append(directory / "steps.csv")
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         total += dt
-        _say(f"sweep {tag}: {len(loads)} steps, {dt:.1f} s "
-             f"({dt / len(loads):.2f} s/step), phi_end = {np.degrees(recs[-1].q[5]):+.3f} deg")
+        its = sum(r.iterations for r in recs)
+        _say(f"sweep {tag}: {len(loads)} steps, {its} Newton iterations, wall {dt:.1f} s "
+             f"({dt / len(loads):.2f} s/step), CPU {cpu:.1f} s (rank 0), "
+             f"phi_end = {np.degrees(recs[-1].q[5]):+.3f} deg")
         for rec in [*recs[:: max(1, len(recs) // 5)], recs[-1]]:
             _say(f"  M = {rec.load.rigid[5]:+.2f}: phi = {np.degrees(rec.q[5]):+7.3f} deg, "
                  f"tracked f = {np.round(rec.tracked, 2)} Hz, min MAC {rec.mac.min():.3f}")

@@ -36,25 +36,71 @@ def interpolate(a: Load, b: Load, s: float) -> Load:
 
 
 def solve_increment(model: NonlinearModel, w: PETSc.Vec, start: Load, target: Load,
-                    ksp: PETSc.KSP, max_bisections: int = 5) -> int:
+                    ksp: PETSc.KSP, max_bisections: int = 5,
+                    guess: PETSc.Vec | None = None) -> int:
     """Move the equilibrium ``w`` from ``start`` to ``target``; returns Newton iterations.
+
+    Args:
+        model: The model.
+        w: The equilibrium at ``start``, overwritten with the one at ``target``.
+        start: The load of ``w``.
+        target: The new load.
+        ksp: The direct solver to reuse.
+        max_bisections: How often a failed increment may be halved.
+        guess: A predicted equilibrium at ``target`` to start from; if Newton fails from
+            there, the increment is solved from ``w`` as without it.
 
     Raises:
         ConvergenceError: Newton still fails after ``max_bisections`` halvings.
     """
     backup = w.copy()
+    its = 0
+    if guess is not None:
+        guess.copy(w)
+        result = newton(model, w, target, ksp=ksp)
+        its = result.iterations
+        if result.success:
+            backup.destroy()
+            return its
+        backup.copy(w)
     result = newton(model, w, target, ksp=ksp)
     if result.success:
         backup.destroy()
-        return result.iterations
+        return its + result.iterations
     if max_bisections == 0:
         raise ConvergenceError(f"Newton failed at load {target}: {result.message}")
     logger.info("Newton failed at %s (%s); bisecting", target, result.message)
     backup.copy(w)
     backup.destroy()
     middle = interpolate(start, target, 0.5)
-    its = solve_increment(model, w, start, middle, ksp, max_bisections - 1)
+    its += result.iterations + solve_increment(model, w, start, middle, ksp,
+                                               max_bisections - 1)
     return its + solve_increment(model, w, middle, target, ksp, max_bisections - 1)
+
+
+def _distance(a: Load, b: Load) -> float:
+    return float(np.linalg.norm(np.subtract((*a.rigid, *a.gravity), (*b.rigid, *b.gravity))))
+
+
+class _Predictor:
+    """Secant predictor w + s (w − w_old) from the last two equilibria, s by load distance."""
+
+    def __init__(self):
+        self.w_old, self.load_old = None, None
+
+    def guess(self, w: PETSc.Vec, load: Load, target: Load) -> PETSc.Vec | None:
+        if self.w_old is None or _distance(load, self.load_old) == 0.0:
+            return None
+        out = w.copy()
+        out.axpy(-1.0, self.w_old)
+        out.aypx(_distance(target, load) / _distance(load, self.load_old), w)
+        return out
+
+    def remember(self, w: PETSc.Vec, load: Load) -> None:
+        if self.w_old is None:
+            self.w_old = w.duplicate()
+        w.copy(self.w_old)
+        self.load_old = load
 
 
 def _log_progress(rec: store.StepRecord) -> None:
@@ -76,6 +122,19 @@ def _resume(model, w, directory, loads, n_modes):
             raise ValueError(f"{csv_path}: step {rec.step} was computed for another load "
                              f"or mode count ({rec.load}); use a fresh directory")
     return records, modes, labels
+
+
+def _modes_and_record(model, w, step, load, its, prev_modes, labels):
+    """Eigenpairs at the equilibrium ``w`` and the step's record with tracked labels."""
+    kw = model.tangent(w, load)
+    mw = model.mass(w, load)
+    modes = eigenmodes(kw, mw, labels.size)
+    mac = np.ones(labels.size)
+    if prev_modes is not None:
+        labels, mac = track(mac_matrix(prev_modes, modes.vectors, mw), labels)
+    rec = store.StepRecord(step, load, its, model.rigid_unknowns(w), modes.frequencies,
+                           labels.copy(), mac)
+    return modes, rec
 
 
 def sweep(model: NonlinearModel, loads: Sequence[Load], *, n_modes: int = 4,
@@ -104,17 +163,17 @@ def sweep(model: NonlinearModel, loads: Sequence[Load], *, n_modes: int = 4,
     progress = progress or (_log_progress if model.comm.rank == 0 else (lambda rec: None))
     ksp = direct_solver(model.comm)
     previous = records[-1].load if records else Load()
+    predictor = _Predictor()
     try:
         for step in range(len(records), len(loads)):
-            its = solve_increment(model, w, previous, loads[step], ksp)
-            kw = model.tangent(w, loads[step])
-            mw = model.mass(w, loads[step])
-            modes = eigenmodes(kw, mw, n_modes)
-            mac = np.ones(n_modes)
-            if prev_modes is not None:
-                labels, mac = track(mac_matrix(prev_modes, modes.vectors, mw), labels)
-            rec = store.StepRecord(step, loads[step], its, model.rigid_unknowns(w),
-                                   modes.frequencies, labels.copy(), mac)
+            guess = predictor.guess(w, previous, loads[step])
+            predictor.remember(w, previous)
+            its = solve_increment(model, w, previous, loads[step], ksp, guess=guess)
+            if guess is not None:
+                guess.destroy()
+            modes, rec = _modes_and_record(model, w, step, loads[step], its, prev_modes,
+                                           labels)
+            labels = rec.labels.copy()
             records.append(rec)
             if path is not None:
                 store.save_state(path / "state.h5", step, w, modes.vectors, labels)
