@@ -149,7 +149,7 @@ def sweep(model: NonlinearModel, loads: Sequence[Load], *, n_modes: int = 4,
         directory: Where to store ``steps.csv`` / ``state.h5`` and to resume from.
         progress: Called with every new record (default: log on rank 0 at INFO).
         mode_writer: Called as ``mode_writer(model, record, modes)`` at every new step,
-            e.g. :func:`reduce.nonlinear.output.write_modes`.
+            e.g. one made by :func:`reduce.nonlinear.output.mode_writer`.
 
     Returns:
         One record per load step (the stored ones first when resuming).

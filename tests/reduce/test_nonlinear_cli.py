@@ -76,3 +76,12 @@ def test_cli_reports_a_bad_spec_without_traceback(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 1
     assert out.stderr.startswith("error:") and "Traceback" not in out.stderr
+
+
+def test_example_spec_is_the_flexure_of_section_5_1():
+    spec = load_spec(ROOT / "reduce/nonlinear/examples/flexure_5_1.toml")
+    moments = [[ld.rigid[5] for ld in s.loads] for s in spec.sweeps]
+    assert [len(m) for m in moments] == [21, 21]
+    assert moments[0][-1] == pytest.approx(0.4) and moments[1][-1] == pytest.approx(-0.4)
+    assert np.allclose(np.diff(moments[0]), 0.02)
+    assert spec.body["mass"] == 0.01 and spec.body["mass_point"] == (0.29, -0.1, 0.0)
