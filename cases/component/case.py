@@ -39,7 +39,8 @@ class Case:
         n_frequencies: Frequencies compared (Table 1 has six).
         n_fe_modes: FE modes computed, more than ``n_frequencies`` so that a superelement
             mode that lands higher can still be paired by its shape.
-        mac_threshold: Smallest MAC at which a superelement mode counts as the FE mode.
+        mac_threshold: Smallest MAC at which a superelement mode counts as the FE mode;
+            above 0.5 a superelement mode can pair with one FE mode at most (`cases.component.mac`).
     """
 
     element_size: float = 0.003
@@ -71,8 +72,9 @@ class Case:
         if not 0 < self.n_frequencies <= self.n_fe_modes:
             raise CaseError(f"need 0 < n_frequencies ({self.n_frequencies}) <= n_fe_modes "
                             f"({self.n_fe_modes})")
-        if not 0 < self.mac_threshold <= 1:
-            raise CaseError(f"mac_threshold must lie in (0, 1], got {self.mac_threshold}")
+        if not 0.5 < self.mac_threshold <= 1:
+            raise CaseError(f"mac_threshold must lie in (0.5, 1] (unique pairing), got "
+                            f"{self.mac_threshold}")
 
 
 #: The reported run (3 mm P2 tets, refinement check at 2 mm).

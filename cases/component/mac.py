@@ -4,6 +4,8 @@ A superelement mode is expanded to the FE mesh with the reduction basis (Eq. 1 w
 μ̄^p = 0): ū = V^q μ̄^q + W_f η̄_f, rotated to the global frame and written in the FE
 unknowns w = (u_b, θ, u_free) of `cases.component.fullfe` (u_b, θ = ū^q, φ̄^q).  With M_w
 the FE mass (point mass included), MAC(a, b) = (aᵀ M_w b)² / (aᵀ M_w a · bᵀ M_w b).
+The FE modes are M_w-orthonormal, so the MACs of one vector against all of them sum to at most
+1 (Bessel's inequality): with a threshold above 0.5 no superelement mode pairs with two FE modes.
 """
 
 from __future__ import annotations

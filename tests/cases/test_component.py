@@ -50,6 +50,7 @@ def test_se_cf6_matches_fe_in_the_first_four_modes(study):
     f6 = study.sorted_se[6]
     assert np.allclose(f6[:4], study.fe[:4], rtol=CF6_TOLERANCE)
     assert np.all(study.pairings["SE-CF6"].mac >= 0.99)
+    assert list(study.pairings["SE-CF6"].index) == list(range(6))  # mode k pairs with mode k
 
 
 def test_constraint_modes_alone_miss_the_fourth_mode(study):
@@ -90,6 +91,8 @@ def test_bad_case_data_is_refused_with_the_item_named():
         Case(element_size=0.003, refined_size=0.004)
     with pytest.raises(CaseError, match="mode counts"):
         Case(models=(("SE-CF20", 20),))
+    with pytest.raises(CaseError, match="mac_threshold"):
+        Case(mac_threshold=0.4)
 
 
 def test_cli_refuses_unknown_options(capsys):
