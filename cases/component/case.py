@@ -37,8 +37,9 @@ class Case:
         max_normal_modes: Normal modes computed once; models and the convergence study use
             the first n of them.
         n_frequencies: Frequencies compared (Table 1 has six).
-        n_fe_modes: FE modes computed, more than ``n_frequencies`` so that a superelement
-            mode that lands higher can still be paired by its shape.
+        n_fe_modes: FE modes computed; the first ``n_frequencies`` are compared and paired
+            (every superelement mode is a candidate, however high it lands), the rest are kept
+            in `MeshStudy.fe` for reference.
         mac_threshold: Smallest MAC at which a superelement mode counts as the FE mode;
             above 0.5 a superelement mode can pair with one FE mode at most (`cases.component.mac`).
     """

@@ -116,3 +116,20 @@ def test_report_files_hold_the_study(study, tmp_path):
     assert report.max_refinement_change(study, study) == 0.0
     assert report.plot_convergence(study, tmp_path / "c.png").read_bytes()[:4] == b"\x89PNG"
     assert "| 6 |" in report.markdown_table(study)
+
+
+def test_truncated_superelement_equals_a_reduction_with_fewer_modes(study, tmp_path):
+    """SE-CF2 from the first 2 of 12 normal modes = the reduction asked for 2 modes."""
+    from mpi4py import MPI
+
+    from cases.component.study import reduction_spec
+    from cases.component.superelement import truncate
+    from reduce.reductor import reduce_component
+
+    mesh = Path(study.superelement).with_suffix(".msh")
+    direct = reduce_component(reduction_spec(COARSE, mesh, tmp_path / "two.h5", 2),
+                              comm=MPI.COMM_SELF, write=False).data
+    truncated = truncate(read(study.superelement), 2)
+    assert np.allclose(truncated.normal_frequencies_hz, direct.normal_frequencies_hz, rtol=1e-9)
+    assert np.allclose(se_modes(truncated, 2, COARSE).frequencies,
+                       se_modes(direct, 2, COARSE).frequencies, rtol=1e-9)
