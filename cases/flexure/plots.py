@@ -1,0 +1,99 @@
+"""Figures of the case: Fig. 10 (frequencies against ϕ) and Fig. 11 (the fourth mode)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.tri import Triangulation
+
+from cases.flexure.curves import Curves
+from cases.flexure.reference import ModeShape
+
+_STYLE = {"SE-C": dict(color="tab:blue", ls="--", marker="s", ms=3),
+          "SE-CW": dict(color="tab:green", ls="-", marker="o", ms=3),
+          "NLB": dict(color="tab:orange", ls=":", marker="^", ms=3),
+          "FE": dict(color="black", ls="-", lw=2.5, alpha=0.45)}
+
+
+def figure10(curves: list[Curves], path: Path) -> Path:
+    """Panel (a): f1, f2; panel (b): f3, f4; against ϕ in degrees, all models."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
+    for ax, modes, title in ((axes[0], (0, 1), "(a) first and second"),
+                             (axes[1], (2, 3), "(b) third and fourth")):
+        for c in curves:
+            for k in modes:
+                ax.plot(np.degrees(c.phi), c.frequencies[:, k], **_STYLE.get(c.label, {}),
+                        label=c.label if k == modes[0] else None)
+        ax.set_yscale("log")
+        ax.set_xlabel("deflection angle ϕ [°]")
+        ax.set_ylabel("eigenfrequency [Hz]")
+        ax.set_title(f"{title} eigenfrequencies")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def figure10_error(curves: list[Curves], reference: Curves, path: Path) -> Path:
+    """Relative difference f_k / f_k,FE − 1 [%] of each model at the same M, four panels."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, constrained_layout=True)
+    for k, ax in enumerate(axes.flat):
+        for c in curves:
+            if c.label == reference.label:
+                continue
+            err = 100.0 * (c.frequencies[:, k] / reference.frequencies[:, k] - 1.0)
+            ax.plot(np.degrees(reference.phi), err, **_STYLE.get(c.label, {}), label=c.label)
+        ax.axhspan(-2.0, 2.0, color="tab:green", alpha=0.08)
+        ax.set_title(f"mode {k + 1}")
+        ax.set_ylabel("f / f_FE − 1 [%]")
+        ax.set_yscale("symlog", linthresh=2.0)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    for ax in axes[1]:
+        ax.set_xlabel("deflection angle ϕ of the FE model [°]")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def _surface(ax, shape: ModeShape, scale: float, title: str) -> None:
+    x = shape.points
+    tri = Triangulation(x[:, 0], x[:, 2])
+    deformed = x + shape.displacement + scale * shape.mode
+    ax.plot_trisurf(deformed[:, 0], deformed[:, 1], deformed[:, 2], triangles=tri.triangles,
+                    color="tab:green", alpha=0.85, linewidth=0.1, edgecolor="k")
+    rest = x + shape.displacement
+    ax.plot_trisurf(rest[:, 0], rest[:, 1], rest[:, 2], triangles=tri.triangles,
+                    color="0.7", alpha=0.25, linewidth=0)
+    ax.set_title(title, fontsize=10)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_box_aspect((1, 1, 1))
+    lim = np.ptp(np.vstack([deformed, rest]), axis=0).max() / 2
+    mid = np.vstack([deformed, rest]).mean(axis=0)
+    ax.set_xlim(mid[0] - lim, mid[0] + lim)
+    ax.set_ylim(mid[1] - lim, mid[1] + lim)
+    ax.set_zlim(mid[2] - lim, mid[2] + lim)
+
+
+def figure11(shapes: dict[str, ModeShape], length: float, path: Path) -> Path:
+    """The fourth mode on the deformed FE flexure (grey: equilibrium), ϕ > 0 and ϕ < 0."""
+    fig = plt.figure(figsize=(11, 5), constrained_layout=True)
+    for i, (tag, label) in enumerate((("pos", "(a) positive"), ("neg", "(b) negative"))):
+        ax = fig.add_subplot(1, 2, i + 1, projection="3d")
+        if tag not in shapes:
+            continue
+        s = shapes[tag]
+        scale = 0.15 * length / np.abs(s.mode).max()
+        _surface(ax, s, scale, f"{label} deflection: ϕ = {np.degrees(s.phi):+.1f}°, "
+                 f"f4 = {s.frequency:.1f} Hz")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path

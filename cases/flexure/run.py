@@ -1,0 +1,177 @@
+"""``python -m cases flexure``: the Sect. 5.1 case end to end.
+
+Reduces the quarter of the flexure twice (constraint modes; constraint and warping
+modes), builds SE-C, SE-CW and NLB, runs the two load sweeps M = 0 → ±0.4 N m with
+the stress-stiffened modes at every equilibrium, runs the same sweeps with the full
+nonlinear solid FE reference, repeats the frequencies at a few M on uniformly refined
+meshes, and writes the page docs/cases/flexure.md with its CSV and PNG files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import logging
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from cases.flexure import page, plots, tables
+from cases.flexure.curves import Curves, multibody_curves
+from cases.flexure.multibody import beam_model, superelement_model
+from cases.flexure.parameters import COARSE, FULL, Flexure, LoadPath, Resolution
+from cases.flexure.reduction import quarter_superelement
+from cases.flexure.reference import fe_curves, fe_mode_shapes
+
+logger = logging.getLogger(__name__)
+
+REPO = Path(__file__).resolve().parents[2]
+DOCS = REPO / "docs" / "cases"
+
+
+@dataclasses.dataclass(frozen=True)
+class CaseResult:
+    """Everything the case computed.
+
+    Attributes:
+        flexure: The physical data.
+        resolution: The meshes and the load path.
+        curves: Frequency curves of "SE-C", "SE-CW", "NLB" and "FE" (if run).
+        refinements: Mesh-refinement comparisons (empty if not run).
+        seconds: Wall time of each part.
+        outputs: Files written.
+    """
+
+    flexure: Flexure
+    resolution: Resolution
+    curves: dict[str, Curves]
+    refinements: list[tables.Refinement]
+    seconds: dict[str, float]
+    outputs: list[Path]
+
+
+def _superelement_curves(flexure, resolution, work, reuse, progress, loads=None):
+    out = {}
+    for warping in (False, True):
+        data = quarter_superelement(flexure, resolution, warping, work, reuse, progress)
+        fm = superelement_model(data, flexure)
+        out[fm.label] = multibody_curves(fm, loads or resolution.loads, progress=progress)
+    return out
+
+
+def _refinements(flexure, resolution, curves, work, reuse, progress) -> list[tables.Refinement]:
+    """Frequencies at ``resolution.refine_loads`` on the refined quarter and FE meshes."""
+    moments = resolution.refine_loads
+    if not moments:
+        return []
+    fine = resolution.refined()
+    step = max(abs(m) for m in moments) / 4 or resolution.loads.step
+    loads = LoadPath(max(abs(m) for m in moments), step)
+    se = _superelement_curves(flexure, fine, work, reuse, progress, loads)
+    quarter = f"quarter {resolution.quarter_size * 1e3:g} mm, {resolution.quarter_thickness} " \
+              "through t"
+    quarter_fine = f"quarter {fine.quarter_size * 1e3:g} mm, {fine.quarter_thickness} through t"
+    rows = [tables.refinement(label, quarter, quarter_fine, curves[label], se[label], moments)
+            for label in ("SE-C", "SE-CW")]
+    if "FE" in curves:
+        fe_fine = fe_curves(flexure, fine.fe_cells, loads, work, reuse=reuse,
+                            progress=progress)
+        rows.append(tables.refinement("FE", "x".join(map(str, resolution.fe_cells)),
+                                      "x".join(map(str, fine.fe_cells)), curves["FE"],
+                                      fe_fine, moments))
+    return rows
+
+
+def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
+         docs: str | Path | None = DOCS, reuse: bool = True, reference: bool = True,
+         refine: bool = True, flexure: Flexure | None = None,
+         progress: Callable[[str], None] | None = None) -> CaseResult:
+    """Run the case.
+
+    Args:
+        resolution: Meshes and load path (:data:`FULL` or :data:`COARSE`).
+        work: Folder for meshes, superelement files and the FE sweeps (outside git).
+        docs: Where flexure.md and flexure/*.png|csv go (None: write nothing).
+        reuse: Reuse superelement files made from the same spec and stored FE sweeps with
+            the same loads; otherwise everything is computed again.
+        reference: Run the full FE reference.
+        refine: Run the mesh-refinement study.
+        flexure: Physical data.
+        progress: Called with a line of text at every stage.
+    """
+    flexure = flexure or Flexure()
+    work = Path(work)
+    seconds = {}
+    t0 = time.perf_counter()
+    curves = _superelement_curves(flexure, resolution, work, reuse, progress)
+    curves["NLB"] = multibody_curves(beam_model(flexure), resolution.loads, progress=progress)
+    seconds["multibody"] = time.perf_counter() - t0
+    if reference:
+        t0 = time.perf_counter()
+        curves["FE"] = fe_curves(flexure, resolution.fe_cells, resolution.loads, work,
+                                 reuse=reuse, progress=progress)
+        seconds["reference"] = time.perf_counter() - t0
+    rows = []
+    if refine:
+        t0 = time.perf_counter()
+        rows = _refinements(flexure, resolution, curves, work, reuse, progress)
+        seconds["refinement"] = time.perf_counter() - t0
+    outputs = []
+    if docs is not None:
+        shapes = fe_mode_shapes(resolution.fe_cells, resolution.loads, work) if reference \
+            else {}
+        outputs = write_outputs(Path(docs), flexure, resolution, curves, rows, shapes, seconds)
+    return CaseResult(flexure, resolution, curves, rows, seconds, outputs)
+
+
+def write_outputs(docs: Path, flexure, resolution, curves, rows, shapes, seconds) -> list[Path]:
+    """flexure.md, frequencies.csv, refinement.csv, fig10*.png, fig11.png under ``docs``."""
+    folder = docs / "flexure"
+    folder.mkdir(parents=True, exist_ok=True)
+    ordered = [curves[k] for k in ("FE", "SE-C", "SE-CW", "NLB") if k in curves]
+    out = [tables.write_curves_csv(ordered, folder / "frequencies.csv"),
+           plots.figure10(ordered, folder / "fig10.png")]
+    if "FE" in curves:
+        out.append(plots.figure10_error(ordered, curves["FE"], folder / "fig10_difference.png"))
+    if rows:
+        out.append(tables.write_refinement_csv(rows, folder / "refinement.csv"))
+    if shapes:
+        out.append(plots.figure11(shapes, flexure.length, folder / "fig11.png"))
+    text = page.render(flexure, resolution, curves, rows, bool(shapes), seconds)
+    (docs / "flexure.md").write_text(text)
+    return [docs / "flexure.md", *out]
+
+
+def cli(argv: list[str] | None = None) -> int:
+    """``python -m cases flexure [--coarse] [--out DIR] [--reuse] ...``; 0 on success."""
+    parser = argparse.ArgumentParser(prog="python -m cases flexure", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--coarse", action="store_true",
+                        help="tiny meshes and five load steps per side (a quick look)")
+    parser.add_argument("--out", default="out/flexure",
+                        help="work folder for meshes, .h5 files and FE sweeps "
+                             "(default %(default)s)")
+    parser.add_argument("--docs", default=None,
+                        help=f"folder for flexure.md and its files (default {DOCS} for the "
+                             "full run, <out>/docs with --coarse)")
+    parser.add_argument("--reuse", action="store_true",
+                        help="reuse superelement files made from the same spec and stored FE "
+                             "sweeps with the same loads (default: compute everything again)")
+    parser.add_argument("--no-reference", action="store_true", help="skip the full FE model")
+    parser.add_argument("--no-refine", action="store_true", help="skip the refinement study")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, stream=sys.stderr)
+    resolution = COARSE if args.coarse else FULL
+    docs = Path(args.docs) if args.docs else (Path(args.out) / "docs" if args.coarse else DOCS)
+    say = lambda text: print(f"flexure: {text}", file=sys.stderr, flush=True)  # noqa: E731
+    try:
+        result = main(resolution, work=args.out, docs=docs, reuse=args.reuse,
+                      reference=not args.no_reference, refine=not args.no_refine,
+                      progress=say)
+    except (ValueError, RuntimeError, OSError) as err:
+        say(f"error: {err}")
+        return 1
+    for path in result.outputs:
+        say(f"wrote {path}")
+    return 0
