@@ -240,13 +240,14 @@ class _Integrator:
         bp = (1.0 - am) / (h * h * beta * (1.0 - af))
         gp = gamma / (h * beta)
         res_norm, converged, it = np.inf, False, 0
-        for it in range(1, self.s.max_iterations + 1):  # noqa: B007 - `it` is reported
+        for it in range(1, self.s.max_iterations + 1):
             sys = asm.static_system(q, mu, loads)
             self.counters["n_residual"] += 1
             M = asm.mass(q)
             r = (M @ acc + asm.velocity_forces(q, v) + sys.residual)[f]
-            St = bp * M[np.ix_(f, f)] + gp * asm.velocity_tangent(q, v)[np.ix_(f, f)] \
-                + sys.tangent[np.ix_(f, f)]
+            if it == 1:  # gyroscopic part of the iteration matrix: once per step
+                Ct = asm.velocity_tangent(q, v)[np.ix_(f, f)]
+            St = bp * M[np.ix_(f, f)] + gp * Ct + sys.tangent[np.ix_(f, f)]
             self.counters["n_factor"] += 1
             scale = beta * h * h
             dq, dnu = _kkt_solve(scale * St, sys.jacobian[:, f], scale * r, sys.constraints)
@@ -277,3 +278,36 @@ def mechanical_energy(asm: Assembly, q: np.ndarray, v: np.ndarray, t: float = 0.
     kinetic = 0.5 * v @ asm.mass(q) @ v
     return kinetic + asm.elastic_energy(q) + asm.load_potential(q, LoadState.at_time(asm.model,
                                                                                        t))
+
+
+def rigid_motion_generators(asm: Assembly, q: np.ndarray) -> np.ndarray:
+    """(6, n_q): ∂q/∂(translation, rotation) of a rigid motion of the whole model.
+
+    Translations move every position; a rotation about axis e turns positions by e × r
+    and Euler parameters by λ̇ = ½ Λ(λ)ᵀ e (ω = 2Λλ̇, Eq. 25).  η̄ are invariant.
+    """
+    from dynamics.assembly import lambda_matrix
+    from dynamics.elements.base import NODE_SIZE
+
+    xi = np.zeros((6, asm.n_q))
+    for i in range(asm.model.n_nodes):
+        r = q[NODE_SIZE * i: NODE_SIZE * i + 3]
+        lam = q[NODE_SIZE * i + 3: NODE_SIZE * i + 7]
+        for k, e in enumerate(np.eye(3)):
+            xi[k, NODE_SIZE * i + k] = 1.0
+            xi[3 + k, NODE_SIZE * i: NODE_SIZE * i + 3] = np.cross(e, r)
+            xi[3 + k, NODE_SIZE * i + 3: NODE_SIZE * i + 7] = 0.5 * lambda_matrix(lam).T @ e
+    xi[:, asm.unreferenced] = 0.0
+    return xi
+
+
+def momenta(asm: Assembly, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Linear and angular momentum (about the origin), p = M q̇ projected on rigid motions.
+
+    By Noether's theorem these are the momenta conjugate to a rigid translation and
+    rotation of the whole model, valid for any element whose T is invariant.
+    """
+    p = asm.mass(q) @ v
+    xi = rigid_motion_generators(asm, q)
+    out = xi @ p
+    return out[:3], out[3:]

@@ -86,3 +86,37 @@ def test_non_convergence_returns_result():
     assert not result.success
     assert "no convergence" in result.message
     assert not result.steps[-1].converged
+
+
+def _se_cantilever(n, angle, path):
+    """n beam-theory superelements (via a superelement file), tip moment on a hinge angle."""
+    from beam_superelement import beam_superelement
+    from flexure_data_helpers import ALU
+
+    from dynamics.assembly import Assembly
+    from dynamics.elements.cross_section import rectangle
+    from dynamics.superelement_file import read, write
+
+    length, sec = 0.04, rectangle(0.32e-3, 0.04)
+    write(path, beam_superelement(length / n, ALU.E, ALU.G, ALU.rho, sec.A, sec.I_y, sec.I_z,
+                                  sec.J))
+    mech = Mechanism()
+    mech.node("root", [0, 0, 0])
+    mech.node("tip", [length, 0, 0])
+    mech.fix("root")
+    mech.superelement("root", "tip", read(path), n=n)
+    joint = mech.spherical_joint("tip")
+    mech.strain_load(joint[2], 0, angle * ALU.E * sec.I_z / length)
+    asm = Assembly(mech.build())
+    result = solve_static(asm, int(np.ceil(np.rad2deg(angle) / 10)))
+    assert result.success, result.message
+    return asm.strains(result.final_q)[joint[2]][0]
+
+
+def test_superelement_cantilever_tip_moment(tmp_path):
+    """Beam-theory superelements (first-order strains, Eq. 14b) converge to M L/EI too."""
+    angle = np.deg2rad(100.0)
+    errors = [abs(_se_cantilever(n, angle, tmp_path / f"se{n}.h5") - angle) for n in (4, 8, 16)]
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] < 0.01 * angle
+    assert np.all(rates > 1.7), (errors, rates)
