@@ -46,7 +46,7 @@ def test_demo_writes_a_readable_superelement_and_a_png(demo):
 def test_bad_options_give_a_message_and_status_2(capsys, tmp_path):
     assert cli(["--out", str(tmp_path), "--normal-modes", "-1"]) == 2
     assert "--normal-modes -1 is outside" in capsys.readouterr().err
-    # through the dispatcher, in a fresh process (tests/cases shadows the package name here)
+    # end to end through the dispatcher, as a user types it
     root = Path(__file__).resolve().parents[2]
     run = subprocess.run([sys.executable, "-m", "cases", "demo", "--element-size", "0.5",
                           "--out", str(tmp_path)], cwd=root, capture_output=True, text=True,
