@@ -76,6 +76,12 @@ class LoadState:
                    np.full(len(model.strain_loads), factor), factor,
                    factor * np.array(pres, float), np.zeros(len(pres)), np.zeros(len(pres)))
 
+    def scaled(self, factor: float) -> LoadState:
+        """Every amplitude (and prescribed value, rate, acceleration) times ``factor``."""
+        return LoadState(factor * self.forces, factor * self.moments, factor * self.strain_loads,
+                         factor * self.gravity, factor * self.prescribed,
+                         factor * self.prescribed_rate, factor * self.prescribed_acc)
+
     @classmethod
     def at_time(cls, model: Model, t: float) -> LoadState:
         """Amplitudes times their time functions f(t)."""

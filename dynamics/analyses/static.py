@@ -49,7 +49,8 @@ class NewtonSettings:
 
 def solve_static(model: Model | Assembly, load_factors: int | Sequence[float] = 10,
                  settings: NewtonSettings | None = None, q_start: np.ndarray | None = None,
-                 progress: Callable[[StepReport], None] | None = None) -> StaticResult:
+                 progress: Callable[[StepReport], None] | None = None,
+                 load_path: Callable[[float], LoadState] | None = None) -> StaticResult:
     """Follow the load path and return every equilibrium.
 
     Args:
@@ -58,6 +59,9 @@ def solve_static(model: Model | Assembly, load_factors: int | Sequence[float] = 
         settings: Newton settings.
         q_start: starting coordinates (default: the model's initial state at s = 0).
         progress: called with a :class:`StepReport` after every attempted step.
+        load_path: maps a load factor to the loads (default: every amplitude times the
+            factor, :meth:`LoadState.static`); e.g. ``lambda s: LoadState.at_time(m,
+            0).scaled(s)`` for the equilibrium of the loads at t = 0.
 
     Raises:
         MechanismError: the model has a free DOF or redundant constraints.
@@ -67,9 +71,10 @@ def solve_static(model: Model | Assembly, load_factors: int | Sequence[float] = 
     targets = _targets(load_factors)
     q = asm.q0.copy() if q_start is None else np.asarray(q_start, float).copy()
     mu = np.zeros(asm.n_c)
-    mu = _initial_multipliers(asm, q, mu, LoadState.static(asm.model, float(targets[0])))
-    _diagnose(asm, q, mu, LoadState.static(asm.model, float(targets[0])))
-    return _follow_path(asm, q, mu, targets, settings, progress)
+    path = load_path or (lambda s: LoadState.static(asm.model, s))
+    mu = _initial_multipliers(asm, q, mu, path(float(targets[0])))
+    _diagnose(asm, q, mu, path(float(targets[0])))
+    return _follow_path(asm, q, mu, targets, settings, progress, path)
 
 
 def _targets(load_factors) -> np.ndarray:
@@ -83,15 +88,15 @@ def _targets(load_factors) -> np.ndarray:
     return t
 
 
-def _follow_path(asm, q, mu, targets, settings, progress) -> StaticResult:
+def _follow_path(asm, q, mu, targets, settings, progress, path) -> StaticResult:
     steps, states, factors, total = [], [], [], 0
     s_done, k = 0.0, 0
     while k < len(targets):
         s_target = float(targets[k])
         ds = s_target - s_done
         while True:
-            q_new, mu_new, report = _newton(asm, q, mu, s_done + ds, ds, len(steps) + 1,
-                                            settings)
+            q_new, mu_new, report = _newton(asm, q, mu, path(s_done + ds), s_done + ds, ds,
+                                            len(steps) + 1, settings)
             total += report.iterations
             steps.append(report)
             _report(progress, report)
@@ -145,10 +150,9 @@ def _diagnose(asm: Assembly, q, mu, loads: LoadState) -> None:
     check_reduced_tangent(sys.tangent[np.ix_(f, f)], N, names)
 
 
-def _newton(asm: Assembly, q0, mu0, s: float, ds: float, index: int,
+def _newton(asm: Assembly, q0, mu0, loads: LoadState, s: float, ds: float, index: int,
             settings: NewtonSettings):
     """Newton iterations at load factor s from (q0, μ0); returns (q, μ, report)."""
-    loads = LoadState.static(asm.model, s)
     q, mu, f = q0.copy(), mu0.copy(), asm.free
     ref = np.linalg.norm(asm.external_force(q, loads)[f])
     norm = np.inf

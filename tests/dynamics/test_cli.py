@@ -1,0 +1,206 @@
+"""The model file and `python -m dynamics`: results match analysis, bad input exits 2 cleanly."""
+
+import subprocess
+import sys
+import textwrap
+
+import h5py
+import numpy as np
+import pytest
+from beam_superelement import beam_superelement
+
+from dynamics.cli import main
+from dynamics.superelement_file import write
+
+CANTILEVER = """
+[model]
+name = "cantilever"
+
+[materials.alu]
+E_Pa = 70e9
+G_Pa = 26e9
+rho_kg_per_m3 = 2700
+
+[sections.rod]
+shape = "circle"
+diameter_m = 0.002
+
+[[nodes]]
+name = "root"
+position_m = [0, 0, 0]
+fix = "all"
+
+[[nodes]]
+name = "tip"
+position_m = [0.5, 0, 0]
+
+[[elements]]
+type = "beam"
+name = "rod"
+nodes = ["root", "tip"]
+material = "alu"
+section = "rod"
+count = 8
+"""
+
+
+def _write(tmp_path, text, name="model.toml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_eigen_file_matches_euler_bernoulli(tmp_path, capsys):
+    path = _write(tmp_path, CANTILEVER + '\n[analysis]\ntype = "eigen"\nn_modes = 2\n'
+                  'output = "out/cantilever"\n')
+    assert main([str(path)]) == 0
+    data = np.genfromtxt(tmp_path / "out" / "cantilever.csv", delimiter=",", names=True)
+    d, E, rho, L = 0.002, 70e9, 2700.0, 0.5
+    f_eb = 1.8751040687**2 / (2 * np.pi) * np.sqrt(E * (np.pi * d**4 / 64) /
+                                                   (rho * np.pi * d**2 / 4 * L**4))
+    assert data["frequency_Hz"][0] == pytest.approx(f_eb, rel=1e-4)
+    with h5py.File(tmp_path / "out" / "cantilever.h5") as f:
+        assert f["EigenResult"].attrs["n_dof"] == 48
+    assert "48 degrees of freedom" in capsys.readouterr().out
+
+
+FLEXURE_SWEEP = """
+[model]
+name = "flexure"
+
+[materials.steel]
+E_Pa = 210e9
+G_Pa = 80.77e9
+rho_kg_per_m3 = 7850
+
+[sections.sheet]
+shape = "rectangle"
+width_m = 0.32e-3
+thickness_m = 0.04
+
+[[nodes]]
+name = "1"
+position_m = [0, 0, 0]
+fix = "all"
+
+[[nodes]]
+name = "5"
+position_m = [0.04, 0, 0]
+
+[[nodes]]
+name = "6"
+position_m = [0.29, 0, 0]
+
+[[nodes]]
+name = "7"
+position_m = [0.29, -0.1, 0]
+
+[[elements]]
+type = "beam"
+name = "flexure"
+nodes = ["1", "5"]
+material = "steel"
+section = "sheet"
+count = 4
+
+[[elements]]
+type = "spherical_joint"
+name = "joint"
+node = "5"
+
+[[elements]]
+type = "rigid_beam"
+nodes = ["5", "6"]
+
+[[elements]]
+type = "rigid_beam"
+nodes = ["6", "7"]
+
+[[elements]]
+type = "point_mass"
+node = "7"
+mass_kg = 0.01
+
+[[loads]]
+type = "hinge_moment"
+element = "joint.z"
+moment_N_m = 0.2
+
+[analysis]
+type = "sweep"
+load_steps = 4
+n_modes = 4
+sweep_strain = ["joint.z", 0]
+output = "flexure"
+"""
+
+
+def test_sweep_writes_csv_and_png(tmp_path):
+    path = _write(tmp_path, FLEXURE_SWEEP)
+    assert main([str(path), "-q"]) == 0
+    data = np.genfromtxt(tmp_path / "flexure.csv", delimiter=",", names=True)
+    EI = 210e9 * 0.04 * 0.32e-3**3 / 12
+    # four beams: close to the exact arc M L / EI (second-order error ~ 1 %)
+    assert data["jointz_strain_0_deg"][-1] == pytest.approx(np.rad2deg(0.2 * 0.04 / EI),
+                                                            rel=0.02)
+    assert np.all(np.diff(data["f1_Hz"]) != 0)
+    png = (tmp_path / "flexure.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_transient_file(tmp_path):
+    text = CANTILEVER.replace("count = 8", "count = 2") + """
+[[loads]]
+type = "force"
+node = "tip"
+force_N = [0, -0.01, 0]
+time_function = {type = "cosine_pulse", period_s = 0.01}
+
+[analysis]
+type = "transient"
+t_end_s = 0.02
+h0_s = 1e-4
+rtol = 1e-4
+atol = 1e-7
+output = "pulse"
+"""
+    assert main([str(_write(tmp_path, text)), "-q"]) == 0
+    data = np.genfromtxt(tmp_path / "pulse.csv", delimiter=",", names=True)
+    assert data["t_s"][-1] == pytest.approx(0.02)
+    assert data["max_c_"].max() < 1e-10
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda t: t + '\n[[nodes]]\nname = "lonely"\nposition_m = [1, 0, 0]\n',
+     "'lonely'] are not connected"),
+    (lambda t: t.replace("count = 8", "count = 8\nlenght_m = 1"), "unknown key(s) ['lenght_m']"),
+    (lambda t: t.replace('material = "alu"', 'material = "steel"'), "no material named 'steel'"),
+    (lambda t: t.replace('fix = "all"', ""), "free degree(s) of freedom"),
+    (lambda t: t.replace("[[nodes]]", "[[nodes", 1), "not valid TOML"),
+])
+def test_bad_model_exits_2_with_one_line(tmp_path, capsys, edit, message):
+    path = _write(tmp_path, edit(CANTILEVER) + '\n[analysis]\ntype = "static"\n'
+                  if "analysis" not in edit(CANTILEVER) else edit(CANTILEVER))
+    if message == "free degree(s) of freedom":
+        path.write_text(path.read_text() + "\n[[loads]]\ntype = \"force\"\nnode = \"tip\"\n"
+                        "force_N = [0, -1, 0]\n")
+    assert main([str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_unknown_schema_version_is_reported_by_the_cli(tmp_path):
+    se = tmp_path / "seg.h5"
+    write(se, beam_superelement(0.5, 70e9, 26e9, 2700, 3e-6, 1e-12, 1e-12, 2e-12))
+    with h5py.File(se, "r+") as f:
+        f.attrs["schema_version"] = "7.0"
+    text = CANTILEVER.replace('type = "beam"', 'type = "superelement"\nsuperelement = "seg"') \
+        .replace('material = "alu"\nsection = "rod"\ncount = 8', "") + \
+        '\n[superelements.seg]\nfile = "seg.h5"\n\n[analysis]\ntype = "eigen"\n'
+    path = _write(tmp_path, text)
+    proc = subprocess.run([sys.executable, "-m", "dynamics", str(path)], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "schema version 7.0 is not supported" in proc.stderr
+    assert "Traceback" not in proc.stderr
