@@ -67,3 +67,35 @@ def test_flexure_with_shared_warping_has_27_dofs():
     model, _ = flexure_model("se-cw")
     assert model.n_eta == 5
     assert solve_eigen(model).n_dof == 27
+
+
+def test_cross_hinge_mechanism_has_60_dofs():
+    """Sect. 5.3 (Table 2): two SE-CW flexures (4 superelements each, warping suppressed at
+    nodes 1-4), rigid beams 2-5, 4-5, 6-7, the component (one superelement, 6 normal modes)
+    between 5 and 6, mass at 7, spherical joint at 5: 60 DOFs."""
+    from beam_superelement import beam_superelement
+    from flexure_models import STEEL, flexure_data
+
+    mech = Mechanism("Sect. 5.3")
+    table2 = {"1": [0.02, 0.02, -0.02], "2": [0.02, -0.02, -0.02], "3": [0, 0, 0.02],
+              "4": [0.04, 0, 0.02], "5": [0.04, 0, 0], "6": [0.29, 0, 0], "7": [0.29, -0.1, 0]}
+    for name, r in table2.items():
+        mech.node(name, r)
+    mech.fix("1")
+    mech.fix("3")
+    for p, q in (("1", "2"), ("3", "4")):
+        ids = mech.superelement(p, q, flexure_data(4, warping=True), n=4, name=f"flexure {p}")
+        mech.fix_eta(mech._entries[ids[0]]["eta"][0])
+        mech.fix_eta(mech._entries[ids[-1]]["eta"][1])
+    normal = [(f"n{k}", "normal", 1.0 + k, 1e-4) for k in range(6)]
+    component = beam_superelement(0.25, STEEL.E, STEEL.G, STEEL.rho, 1e-4, 1e-9, 1e-9, 2e-9,
+                                  r_p=(0.04, 0, 0), extra=normal)
+    mech.superelement("5", "6", component, name="component")
+    mech.rigid_beam("2", "5")
+    mech.rigid_beam("4", "5")
+    mech.rigid_beam("6", "7")
+    mech.point_mass("7", 0.01)
+    mech.spherical_joint("5")
+    model = mech.build()
+    assert model.n_eta == 2 * 5 + 6
+    assert solve_eigen(model).n_dof == 60
