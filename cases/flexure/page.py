@@ -6,11 +6,18 @@ import numpy as np
 
 from cases.flexure.curves import Curves
 from cases.flexure.parameters import Flexure, Resolution
-from cases.flexure.tables import N_COMPARED, Refinement, deviations
+from cases.flexure.tables import N_COMPARED, Refinement, agreement_range, deviations
 
 #: Load steps shown in the frequency table [N m].
 TABLE_MOMENTS = (-0.4, -0.2, -0.02, 0.0, 0.02, 0.2, 0.4)
 ORDER = ("FE", "SE-C", "SE-CW", "NLB")
+
+
+class _Numbers(dict):
+    """The summary numbers; a number that was not computed (no FE run) reads "n/a"."""
+
+    def __missing__(self, key: str) -> str:
+        return "n/a"
 
 
 def _fmt(v: float) -> str:
@@ -57,7 +64,8 @@ def _frequency_table(curves: dict[str, Curves]) -> list[str]:
         i = int(np.argmin(np.abs(moments - m)))
         phis = " | ".join(f"{np.degrees(curves[k].phi[i]):+.2f}" for k in labels)
         for k in range(N_COMPARED):
-            lead = f"| {m:+.2f} | {phis}" if k == 0 else "| | " + " | ".join("" for _ in labels)
+            blank = "| | " + " | ".join("" for _ in labels)
+            lead = f"| {m + 0.0:+.2f} | {phis}" if k == 0 else blank
             rows.append(f"{lead} | {k + 1} | " +
                         " | ".join(_fmt(curves[c].frequencies[i, k]) for c in labels) + " |")
     return rows
@@ -86,17 +94,70 @@ def _refinement_table(rows: list[Refinement]) -> list[str]:
         for i, m in enumerate(r.moments):
             cells = " | ".join(f"{_fmt(a)} → {_fmt(b)}" for a, b in zip(r.base[i], r.refined[i],
                                                                           strict=True))
-            out.append(f"| {r.label} | {r.mesh} → {r.refined_mesh} | {m:+.2f} | {cells} | "
+            out.append(f"| {r.label} | {r.mesh} → {r.refined_mesh} | {m + 0.0:+.2f} | {cells} | "
                        f"{100 * np.abs(r.change[i]).max():.2f} % |")
     return out
 
 
-def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
-           refinements: list[Refinement], has_fig11: bool, seconds: dict[str, float]) -> str:
-    """The whole page (Markdown)."""
-    from cases.flexure import page_text
+def summary(flexure: Flexure, curves: dict[str, Curves]) -> dict[str, str]:
+    """The numbers quoted in the prose of :mod:`cases.flexure.page_text`."""
+    out = {"phi_beam": f"{np.degrees(0.4 * flexure.length / flexure.bending_stiffness):.1f}"}
+    for k, c in curves.items():
+        out[f"phi_{k}"] = f"{np.degrees(c.phi[-1]):.1f}"
+    if "FE" not in curves:
+        return out
+    fe = curves["FE"]
+    i0 = int(np.argmin(np.abs(fe.moment)))
+    for k in ("SE-C", "SE-CW", "NLB"):
+        devs = deviations(curves[k], fe)
+        worst = max(devs, key=lambda d: abs(d.value))
+        out[f"worst_{k}"] = f"{100 * worst.value:+.1f} %"
+        out[f"worst_{k}_mode"] = str(worst.mode)
+        out[f"worst_{k}_phi"] = f"{np.degrees(worst.phi):+.1f}°"
+        for d in devs:
+            out[f"worst_{k}_{d.mode}"] = f"{100 * d.value:+.1f} %"
+            out[f"worst_{k}_{d.mode}_phi"] = f"{np.degrees(d.phi):+.1f}°"
+        rel0 = curves[k].frequencies[i0, :N_COMPARED] / fe.frequencies[i0, :N_COMPARED] - 1
+        for m in range(N_COMPARED):
+            out[f"zero_{k}_{m + 1}"] = f"{100 * rel0[m]:+.2f} %"
+    for k in ("FE", "SE-CW"):
+        out.update(_around_zero(curves[k], i0))
+    lo, hi = agreement_range(curves["SE-CW"], fe, 0.02)
+    out["range_lo"], out["range_hi"] = f"{np.degrees(lo):+.1f}°", f"{np.degrees(hi):+.1f}°"
+    lo13 = agreement_range(select_modes(curves["SE-CW"], (0, 2)), select_modes(fe, (0, 2)),
+                           0.02, n_modes=2)
+    out["range13"] = "the whole range" if np.isclose(lo13[0], fe.phi[0]) and \
+        np.isclose(lo13[1], fe.phi[-1]) else f"{np.degrees(lo13[0]):+.1f}° … " \
+        f"{np.degrees(lo13[1]):+.1f}°"
+    return out
 
+
+def _around_zero(curve: Curves, i0: int) -> dict[str, str]:
+    """Slope and even part of f2 across M = 0, and the change of f1 from M = 0 to ±max."""
+    f2 = curve.frequencies[i0 - 1:i0 + 2, 1]
+    dm = curve.moment[i0 + 1] - curve.moment[i0]
+    f1 = curve.frequencies[:, 0]
+    rise = [100 * (f1[j] / f1[i0] - 1) for j in (0, -1)]
+    return {f"slope_{curve.label}": f"{(f2[2] - f2[0]) / (2 * dm):.1f}",
+            f"even_{curve.label}": f"{(f2[2] + f2[0]) / 2 - f2[1]:.2f}",
+            f"rise_{curve.label}": f"{rise[0]:+.1f} % / {rise[1]:+.1f} %"}
+
+
+def select_modes(curve: Curves, modes: tuple[int, ...]) -> Curves:
+    """The same curve with only the frequency columns ``modes``."""
+    return Curves(curve.label, curve.moment, curve.phi, curve.frequencies[:, list(modes)],
+                  curve.n_dof)
+
+
+def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
+           refinements: list[Refinement], shapes: dict, seconds: dict[str, float]) -> str:
+    """The whole page (Markdown); ``shapes`` are the Fig. 11 mode shapes (may be empty)."""
+    from cases.flexure import page_text, plots
+
+    numbers = _Numbers(summary(flexure, curves))
+    discussion = page_text.DISCUSSION if "FE" in curves else page_text.DISCUSSION_NO_FE
     parts = [page_text.INTRO, "## Data", "", *_parameters(flexure, resolution), "",
+             page_text.DATA.format_map(numbers), "",
              page_text.MODELS, "", *_dofs(curves), "",
              "## Fig. 10: the first four eigenfrequencies against ϕ", "",
              "![Fig. 10](flexure/fig10.png)", "",
@@ -106,13 +167,18 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
              "[flexure/frequencies.csv](flexure/frequencies.csv)):", "",
              *_frequency_table(curves), "",
              "Largest difference to the FE reference over all load steps, per mode (same M):",
-             "", *_deviation_table(curves), "", page_text.DISCUSSION, ""]
-    if has_fig11:
+             "", *_deviation_table(curves), "", discussion.format_map(numbers), ""]
+    if shapes:
+        twist = {f"twist_{k}": f"{plots.twist_share(v):.2f}" for k, v in shapes.items()}
+        twist.setdefault("twist_pos", "n/a")
+        twist.setdefault("twist_neg", "n/a")
         parts += ["## Fig. 11: the fourth mode", "", "![Fig. 11](flexure/fig11.png)", "",
-                  page_text.FIG11, ""]
+                  page_text.FIG11.format(**twist), ""]
     parts += ["## Mesh refinement", "", page_text.REFINEMENT, "",
               *_refinement_table(refinements), "",
               "## Run time", "",
-              ", ".join(f"{k}: {v:.0f} s" for k, v in seconds.items()) + " (2 shared cores).",
+              "Wall time of the invocation that wrote this page, 2 shared cores (with "
+              "`--reuse`, stored superelement files and FE steps are read back, not "
+              "recomputed): " + ", ".join(f"{k} {v:.0f} s" for k, v in seconds.items()) + ".",
               "", page_text.HOW_TO, ""]
     return "\n".join(parts)

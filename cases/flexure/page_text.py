@@ -1,8 +1,171 @@
-"""Fixed prose of docs/cases/flexure.md (the numbers come from :mod:`cases.flexure.page`)."""
+"""Fixed prose of docs/cases/flexure.md; ``{name}`` fields are filled by :func:`page.summary`.
 
-INTRO = "# Sect. 5.1: large deflection of a short sheet flexure\n"
-MODELS = "## Models\n"
-DISCUSSION = "## Discussion\n"
-FIG11 = ""
-REFINEMENT = ""
-HOW_TO = "## Reproduce\n"
+The prose was written against the committed full run; the numbers in it are always those of
+the run that writes the page.
+"""
+
+INTRO = """# Sect. 5.1: large deflection of a short sheet flexure
+
+The first example of Boer et al. (Sect. 5.1, Figs. 9–11): a short sheet flexure, clamped at
+one end, carries a massless L-shaped link with a point mass at the other end and is bent by
+an end moment M up to ±0.4 N m.  The first four eigenfrequencies are computed at every
+equilibrium, with stress stiffening, for four models:
+
+- **SE-C**: four superelements reduced from one quarter of the flexure with rigid interfaces
+  (12 constraint modes, Sect. 2.1.2);
+- **SE-CW**: the same quarter with the two warping modes of Sect. 2.1.3 added; the warping
+  coordinate is shared between neighbours (Sect. 4.1) and suppressed at the clamp and at
+  the link;
+- **NLB**: four SPACAR beams (Saint-Venant torsion, no warping);
+- **FE**: the full nonlinear solid model (our stand-in for the paper's FE-ANSYS model).
+
+Everything on this page is written by `python -m cases flexure` (`cases/flexure/run.py`).
+The tables and the numbers inside the text come from that run; the text around them was
+written for the committed run."""
+
+DATA = """The paper's Fig. 9 values are not in its text. h, t and the material are
+reconstructed (docs/meshes.md): t is the thickness for which beam theory gives ϕ = M l/(E I)
+= 40° at 0.4 N m ({phi_beam}° here). The NLB beams indeed reach ϕ = {phi_NLB}°. The solid
+and the superelements reach only {phi_FE}° (FE) and {phi_SE-CW}° (SE-CW), because a 40 mm
+wide, 0.32 mm thick sheet bends as a plate. Its anticlastic curvature is suppressed except
+in edge zones about √(R t) ≈ 4 mm wide, which makes it stiffer than a beam by up to
+1/(1 − ν²) = 1.10. We kept t = 0.32 mm, as the task prescribes, rather than tune it to 40°
+in the solid. So our FE and SE curves span ±{phi_FE}° and NLB spans ±{phi_NLB}°. The
+paper's "ϕ = ±40°" is the beam-theory value."""
+
+MODELS = """## Models
+
+- Geometry (all models): clamp at the origin, flexure along x to the end node (l, 0, 0),
+  thickness along y, height along z, so M about z bends the sheet in the x–y plane. The link
+  runs from the end to (l + 0.25, 0, 0) and then to the mass at (l + 0.25, −0.1, 0).
+- Moment: as in the paper, a spherical joint of three hinges in series (axes x, y, z) links
+  the fixed world to the flexure end, and M is a generalized force on the z-hinge angle,
+  which is ϕ. The hinges have no stiffness or mass, so they add coordinates but no
+  constraint. The FE model uses the same x-y-z angles for its rigid end face (R = Rx Ry Rz,
+  `reduce/nonlinear/rotations.py`), so the load is identical.
+- Eigenproblem: the linearized, stress-stiffened problem at each equilibrium. For the
+  multibody models that is SPACAR's (K0 + G0) z = ω² M0 z on the degrees of freedom
+  (`dynamics.analyses.eigen`). For FE it is the tangent and mass of the solid at the
+  equilibrium (`reduce.nonlinear.sweep`).
+- Superelements: `reduce` on the quarter mesh (`meshes/sheet_flexure.py`, `segment=True`).
+  The quarter is mirror-symmetric about x = l/8, so its p and q warping traces are the same
+  field, and `Mechanism.build` checks their fingerprints before η̄_d is shared.
+- FE: `reduce.nonlinear` (total Lagrangian, Saint Venant–Kirchhoff, Q2 hexahedra). The end
+  face x = l is rigid over the full height (the paper's MPC elements) and carries the link.
+  M goes from 0 to ±0.4 N m in 0.02 N m steps, with Newton from the previous equilibrium.
+- Frequencies are numbered in ascending order at each step (the paper's "first four
+  eigenfrequencies"), so curve 4 stays continuous where modes 4 and 5 veer near ϕ = 0 for
+  negative ϕ."""
+
+DISCUSSION = """## Discussion: ours against the paper
+
+**What matches the paper.**
+- *At ϕ = 0, mode 2 (torsion).* SE-CW reproduces the FE frequency: SE-CW {zero_SE-CW_2},
+  SE-C {zero_SE-C_2}, NLB {zero_NLB_2} relative to FE. The paper's reasoning holds:
+  - SE-C suppresses warping at the clamp, at the link and at the three cuts. Its torsion
+    frequency is more than twice the reference.
+  - NLB has no warping restraint at all, so it is too soft.
+  - SE-CW restrains warping only at the two ends and lets it free at the cuts (three
+    shared η̄_d coordinates), as in the continuum.
+- *Modes 1 and 3 (in-plane bending of the flexure with the link).* Warping plays no part,
+  so SE-C and SE-CW coincide. Their worst differences to FE are {worst_SE-CW_1} (mode 1)
+  and {worst_SE-CW_3} (mode 3).
+  - NLB is lower: {zero_NLB_1} and {zero_NLB_3} at ϕ = 0, and up to {worst_NLB_1} and
+    {worst_NLB_3} at large ϕ. Its beam EI = E h t³/12 lacks the plate stiffening of the wide
+    sheet, a factor of up to √(1/(1 − ν²)) = 1.048 in frequency.
+  - The paper calls all four models "in good agreement" here; with our reconstructed
+    geometry the beam is visibly but not grossly low.
+- *Modes 2 and 4.* SE-C and NLB are far off: worst SE-C {worst_SE-C} (mode
+  {worst_SE-C_mode}), NLB {worst_NLB} (mode {worst_NLB_mode}).
+- *Mode 4 changes character with the sign of ϕ* (Fig. 11). For ϕ > 0 it is a torsion mode,
+  which SE-C overestimates and NLB underestimates. For ϕ < 0 it is an in-plane bending
+  mode, which SE-C gets right: SE-C and SE-CW give the same mode-4 curve there. NLB finds
+  that bending mode only higher up, as the paper notes.
+
+**Where we differ from the paper.**
+- The paper says SE-CW is "correct … over the full range of motion". To our 2 % bar we
+  reproduce that only in modes 1 and 3.
+  - In all four modes, SE-CW is within 2 % only for ϕ_FE between {range_lo} and
+    {range_hi}.
+  - The worst case is mode 2 at ϕ = {worst_SE-CW_2_phi}: {worst_SE-CW_2}. For mode 4 it is
+    {worst_SE-CW_4} at ϕ = {worst_SE-CW_4_phi}.
+  - In both torsion modes SE-CW is the softer one. The gap opens within the first few
+    degrees and then stays at 5–9 % (second figure).
+  - On the log scale of Fig. 10 this is a small offset. SE-CW still follows the reference
+    far better than SE-C and NLB, which is the paper's qualitative claim.
+- What we ruled out as the cause:
+  - *The FE mesh.* One in-plane refinement moves the FE frequencies by ≤ 1 %, toward SE-CW
+    (table below). Four instead of two elements through the thickness change them by
+    < 0.01 % (16 × 4 × 16 at +0.4 N m, a separate run).
+  - *The quarter mesh.* Its refinement changes SE-CW by < 0.5 %.
+  - *The number of superelements.* Eight superelements reduced from an eighth of the
+    flexure give the same frequencies at ±0.4 N m within 0.4 % (a separate run).
+  - *The strain definition.* The second-order ε1*, ε2* of the SPACAR beam, switched on in
+    the superelements, change them by < 0.4 % (a separate run).
+- What we think the cause is: the geometrically nonlinear anticlastic (Searle–Ashwell)
+  behaviour of the wide sheet. This is our explanation, not a proof.
+  - A linear plate in pure bending curves anticlastically and is as stiff as a beam.
+  - Once the Searle parameter β = h²/(R t) = h² ϕ/(l t) exceeds about 1, the anticlastic
+    curvature is pushed into edge zones about √(R t) wide. With our geometry that happens
+    at ϕ ≈ 0.5°, and β = 10 is reached at ϕ ≈ 4.6°.
+  - The edge zones carry membrane stresses that are even in M. Through the Wagner term
+    ∫σ r² dA they stiffen the twist, and they also stiffen the in-plane bending.
+  - A superelement's stiffness is linear in its co-rotated frame, with interfaces rigid
+    except for the warping shape. It cannot represent this change of the cross-section, so
+    adding elements does not help.
+- Our data are consistent with that reading:
+  - The gap in mode 2 opens where β passes 1–10.
+  - Across M = 0, the FE and SE-CW mode-2 curves have almost the same slope:
+    {slope_FE} and {slope_SE-CW} Hz/(N m). Their even part (f(+0.02) + f(−0.02))/2 − f(0)
+    differs by a factor of several: {even_FE} Hz for FE, {even_SE-CW} Hz for SE-CW.
+  - The FE mode 1 rises with |ϕ| on both sides ({rise_FE} at −/+0.4 N m). SE-CW's stays
+    flat ({rise_SE-CW}).
+  - At ϕ = 0 the SE chain is the stiffer one in mode 1 ({zero_SE-CW_1}), because its rigid
+    cuts suppress the anticlastic curvature already in the linear range. At large |ϕ| the
+    solid overtakes it.
+  - A sharper test would need a superelement reduced about the deflected state, or more
+    deformable-interface modes.
+- The paper's figure cannot be read numerically from its text. So all comparisons are
+  with our own FE reference, and whether the paper's SE-CW curves carry the same offset is
+  unknown."""
+
+DISCUSSION_NO_FE = """## Discussion
+
+The FE reference was not run (``--no-reference``): only the multibody models are shown."""
+
+FIG11 = """The fourth FE mode at the last load step of each side. Left: on the deformed
+mid-surface (grey: the equilibrium). Right: its displacement normal to the sheet.
+- For ϕ > 0 the mode is a twist of the bent sheet: its normal displacement is
+  antisymmetric in z, with twist share {twist_pos}. The warping restraint at both ends
+  shows in the curved contours there.
+- For ϕ < 0 it is the second in-plane bending mode: the normal displacement is uniform over
+  the height, with twist share {twist_neg}.
+- Both as in the paper's Fig. 11.
+- Each side's ParaView series (equilibrium `u` and all modes `mode_k`) is in the work folder:
+  `out/flexure/fe_<mesh>_0.02/paraview_pos/` and `paraview_neg/`.
+- These files are not committed, because of their size."""
+
+REFINEMENT = """The meshes are refined once, uniformly in-plane (element edge halved), and the
+frequencies at M = 0 and ±0.4 N m are recomputed:
+- SE-C and SE-CW: the quarter is reduced again from the finer mesh.
+- FE: the solid is refined the same way.
+
+Through the thickness every mesh has two quadratic elements. They represent the linear
+bending strain exactly, and four elements change the FE frequencies by < 0.01 % (see
+above). The 8 × 2 × 8 FE mesh used by the CI test is much too stiff under load. Its ϕ at
+0.4 N m is 5 % short, which is why the test asserts only ϕ = 0 within 2 %."""
+
+HOW_TO = """## Reproduce
+
+```
+.venv/bin/python -m cases flexure            # everything, about 30 min on 2 shared cores
+.venv/bin/python -m cases flexure --reuse    # reuse superelements and stored FE sweeps
+.venv/bin/python -m cases flexure --coarse   # tiny meshes, 5 steps per side, pages to out/
+.venv/bin/pytest tests/cases/test_flexure.py # the coarse checks (about 40 s)
+```
+
+- The work folder (`--out`, default `out/flexure`) holds the meshes, the superelement files
+  with the spec that made them (`*.spec.json`), and the FE sweeps. The sweeps are stored
+  step by step as `steps.csv` plus `state.h5`, and resume after the last stored step.
+- Progress goes to stderr.
+- The FE reference runs serially."""

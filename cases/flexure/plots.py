@@ -53,6 +53,8 @@ def figure10_error(curves: list[Curves], reference: Curves, path: Path) -> Path:
         ax.set_title(f"mode {k + 1}")
         ax.set_ylabel("f / f_FE − 1 [%]")
         ax.set_yscale("symlog", linthresh=2.0)
+        ticks = [t for t in (-100, -50, -20, -10, -5, -2, 0, 2, 5, 10, 20, 50, 100, 200)]
+        ax.set_yticks(ticks, [f"{t:g}" for t in ticks])
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     for ax in axes[1]:
@@ -83,17 +85,64 @@ def _surface(ax, shape: ModeShape, scale: float, title: str) -> None:
     ax.set_zlim(mid[2] - lim, mid[2] + lim)
 
 
+def normal_component(shape: ModeShape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The mode's displacement normal to the deformed mid-surface on the (x, z) node grid.
+
+    The sheet is bent in the x–y plane, so the normal is n = ẑ × t / |ẑ × t| with t the
+    tangent ∂(X + u)/∂X along the length.  Returns (X grid, Z grid, δu_n grid).
+    """
+    x = np.round(shape.points[:, 0], 12)
+    z = np.round(shape.points[:, 2], 12)
+    xs, zs = np.unique(x), np.unique(z)
+    order = np.lexsort((x, z))
+    grid = (zs.size, xs.size)
+    pos = (shape.points + shape.displacement)[order].reshape(*grid, 3)
+    mode = shape.mode[order].reshape(*grid, 3)
+    t = np.gradient(pos, xs, axis=1)
+    n = np.stack([-t[..., 1], t[..., 0], np.zeros(grid)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    xg, zg = np.meshgrid(xs, zs)
+    return xg, zg, np.einsum("ijk,ijk->ij", mode, n)
+
+
+def twist_share(shape: ModeShape) -> float:
+    """Share of the normal displacement that is a twist (δu_n ∝ z at each x), 0 … 1.
+
+    1 for a pure twist about the flexure's axis, 0 for a displacement uniform over the
+    height (bending in the plane of deflection).
+    """
+    _, zg, un = normal_component(shape)
+    num = np.sum(np.sum(un * zg, axis=0) ** 2 / np.sum(zg * zg, axis=0))
+    return float(num / np.sum(un * un))
+
+
 def figure11(shapes: dict[str, ModeShape], length: float, path: Path) -> Path:
-    """The fourth mode on the deformed FE flexure (grey: equilibrium), ϕ > 0 and ϕ < 0."""
-    fig = plt.figure(figsize=(11, 5), constrained_layout=True)
+    """The fourth FE mode for ϕ > 0 and ϕ < 0.
+
+    Left: on the deformed mid-surface (grey: the equilibrium).  Right: the mode's
+    displacement normal to the sheet over (x, z), which shows twist (antisymmetric in z)
+    or bending (uniform in z) at a glance.
+    """
+    fig = plt.figure(figsize=(11, 9), constrained_layout=True)
     for i, (tag, label) in enumerate((("pos", "(a) positive"), ("neg", "(b) negative"))):
-        ax = fig.add_subplot(1, 2, i + 1, projection="3d")
         if tag not in shapes:
             continue
         s = shapes[tag]
+        ax = fig.add_subplot(2, 2, 2 * i + 1, projection="3d")
         scale = 0.15 * length / np.abs(s.mode).max()
         _surface(ax, s, scale, f"{label} deflection: ϕ = {np.degrees(s.phi):+.1f}°, "
                  f"f4 = {s.frequency:.1f} Hz")
+        ax.view_init(elev=20, azim=-70)
+        xg, zg, un = normal_component(s)
+        ax2 = fig.add_subplot(2, 2, 2 * i + 2)
+        lim = np.abs(un).max()
+        cs = ax2.contourf(1e3 * xg, 1e3 * zg, un / lim, levels=np.linspace(-1, 1, 21),
+                          cmap="RdBu_r")
+        fig.colorbar(cs, ax=ax2, label="δu_n / max |δu_n|")
+        ax2.set_xlabel("X along the length [mm]")
+        ax2.set_ylabel("Z along the height [mm]")
+        ax2.set_title(f"normal displacement of mode 4 (twist share {twist_share(s):.2f})",
+                      fontsize=10)
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path

@@ -138,7 +138,7 @@ def write_outputs(docs: Path, flexure, resolution, curves, rows, shapes, seconds
         out.append(tables.write_refinement_csv(rows, folder / "refinement.csv"))
     if shapes:
         out.append(plots.figure11(shapes, flexure.length, folder / "fig11.png"))
-    text = page.render(flexure, resolution, curves, rows, bool(shapes), seconds)
+    text = page.render(flexure, resolution, curves, rows, shapes, seconds)
     (docs / "flexure.md").write_text(text)
     return [docs / "flexure.md", *out]
 

@@ -46,9 +46,31 @@ def deviations(curve: Curves, reference: Curves, n_modes: int = N_COMPARED) -> l
     out = []
     for k in range(n_modes):
         i = int(np.argmax(np.abs(rel[:, k])))
-        out.append(Deviation(curve.label, k + 1, float(rel[i, k]), float(curve.moment[i]),
+        out.append(Deviation(curve.label, k + 1, float(rel[i, k]), float(curve.moment[i]) + 0.0,
                              float(reference.phi[i])))
     return out
+
+
+def agreement_range(curve: Curves, reference: Curves, tolerance: float,
+                    n_modes: int = N_COMPARED) -> tuple[float, float]:
+    """The ϕ interval around M = 0 where ``curve`` agrees with ``reference``.
+
+    Returns:
+        (ϕ_min, ϕ_max) of the reference over the contiguous steps around M = 0 where each
+        of the first ``n_modes`` frequencies is within ``tolerance`` (relative); (0, 0)
+        if already M = 0 is outside.
+    """
+    rel = np.abs(curve.frequencies[:, :n_modes] / reference.frequencies[:, :n_modes] - 1.0)
+    ok = np.all(rel <= tolerance, axis=1)
+    i0 = int(np.argmin(np.abs(reference.moment)))
+    if not ok[i0]:
+        return 0.0, 0.0
+    lo = hi = i0
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    while hi < ok.size - 1 and ok[hi + 1]:
+        hi += 1
+    return float(reference.phi[lo]), float(reference.phi[hi])
 
 
 def write_curves_csv(curves: list[Curves], path: Path, n_modes: int = N_COMPARED) -> Path:
@@ -60,7 +82,7 @@ def write_curves_csv(curves: list[Curves], path: Path, n_modes: int = N_COMPARED
         w = csv.writer(fh)
         w.writerow(header)
         for i, m in enumerate(curves[0].moment):
-            row = [f"{m:.4f}"]
+            row = [f"{m + 0.0:.4f}"]
             for c in curves:
                 row += [f"{np.degrees(c.phi[i]):.4f}", *(f"{f:.6g}" for f in
                                                          c.frequencies[i, :n_modes])]
@@ -113,7 +135,7 @@ def write_refinement_csv(rows: list[Refinement], path: Path) -> Path:
                     *(f"change{k + 1}_percent" for k in range(N_COMPARED))])
         for r in rows:
             for i, m in enumerate(r.moments):
-                w.writerow([r.label, r.mesh, r.refined_mesh, f"{m:.4f}",
+                w.writerow([r.label, r.mesh, r.refined_mesh, f"{m + 0.0:.4f}",
                             *(f"{f:.6g}" for f in r.base[i]), *(f"{f:.6g}" for f in r.refined[i]),
                             *(f"{100 * c:.4f}" for c in r.change[i])])
     return path
