@@ -9,6 +9,7 @@ model up to the strain definition; warping coordinates use dummy stiffness.
 """
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -17,12 +18,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "dynamics"))
 
-from flexure_models import flexure_model  # noqa: E402
+from flexure_models import flexure_model
 
-from dynamics.analyses.eigen import eigen_sweep  # noqa: E402
-from dynamics.analyses.transient import TransientSettings, solve_transient  # noqa: E402
-from dynamics.assembly import Assembly  # noqa: E402
-from dynamics.plotting import plot_sweep, plot_time_history  # noqa: E402
+from dynamics.analyses.eigen import eigen_sweep
+from dynamics.analyses.transient import TransientSettings, solve_transient
+from dynamics.assembly import Assembly
+from dynamics.plotting import plot_sweep, plot_time_history
 
 
 def sweep(kind: str, steps: int, out: Path):
@@ -48,10 +49,7 @@ def sweep(kind: str, steps: int, out: Path):
 
 def transient(out: Path):
     """Sect. 5.1 flexure (beams) released from rest under gravity along −z: 0.05 s."""
-    model, hinge = flexure_model("beam")
-    from dynamics.api import Mechanism  # noqa: F401  (kept for readers: model built above)
-    import dataclasses
-
+    model, _ = flexure_model("beam")
     model = dataclasses.replace(model, gravity=np.array([0.0, 0.0, -9.81]))
     asm = Assembly(model)
     t0 = time.perf_counter()
