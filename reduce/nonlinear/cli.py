@@ -66,7 +66,8 @@ def run(path: str, level: int = logging.INFO) -> int:
             logger.info("%s: %d unknowns, %d load steps -> %s", path, model.layout.n_w_global,
                         len(s.loads), s.directory)
             writer = mode_writer(s.directory) if s.write_modes else None
-            recs = sweep(model, s.loads, n_modes=s.n_modes, directory=s.directory,
+            recs = sweep(model, s.loads, n_modes=s.n_modes, n_guard=s.n_guard,
+                         directory=s.directory,
                          mode_writer=writer)
             logger.info("done: θz = %.4f rad at the last step", recs[-1].q[5])
     except (SpecError, ConvergenceError, FileNotFoundError) as err:

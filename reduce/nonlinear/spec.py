@@ -27,6 +27,7 @@ Example (the Sect. 5.1 flexure, both sweeps)::
     moment_z = [0.0, 0.4, 0.02]             # start, stop, step [N m] on the z-hinge
     gravity = [0.0, 0.0, 0.0]               # [m/s²]
     n_modes = 4
+    n_guard = 2                             # extra tracked modes above (default 2)
     directory = "out/positive"
     write_modes = true
 
@@ -76,6 +77,7 @@ class SweepSpec:
 
     loads: tuple[Load, ...]
     n_modes: int
+    n_guard: int
     directory: Path
     write_modes: bool
 
@@ -126,8 +128,12 @@ def _sweep(table: dict, index: int, base: Path) -> SweepSpec:
     n_modes = int(table.get("n_modes", 4))
     if n_modes < 1:
         raise SpecError(f"[{where}] n_modes must be >= 1, got {n_modes}")
+    n_guard = int(table.get("n_guard", 2))
+    if n_guard < 0:
+        raise SpecError(f"[{where}] n_guard must be >= 0, got {n_guard}")
     directory = base / _need(table, "directory", where)
-    return SweepSpec(_loads(table, where), n_modes, directory, bool(table.get("write_modes")))
+    return SweepSpec(_loads(table, where), n_modes, n_guard, directory,
+                     bool(table.get("write_modes")))
 
 
 def _mesh(table: dict, base: Path) -> dict:

@@ -138,14 +138,17 @@ def _modes_and_record(model, w, step, load, its, prev_modes, labels):
 
 
 def sweep(model: NonlinearModel, loads: Sequence[Load], *, n_modes: int = 4,
-          directory: str | Path | None = None, progress: Progress | None = None,
+          n_guard: int = 2, directory: str | Path | None = None, progress: Progress | None = None,
           mode_writer: Callable | None = None) -> list[store.StepRecord]:
     """Equilibria and tracked eigenfrequencies for each load of ``loads``, in order.
 
     Args:
         model: The solid model; its state is left at the last equilibrium.
         loads: Load levels (start from the unloaded state, e.g. M = 0, 0.02, ... Nm).
-        n_modes: Eigenpairs per step.
+        n_modes: Eigenpairs wanted per step.
+        n_guard: Extra eigenpairs computed and tracked above them, so that a mode
+            descending from above is matched to its own shape instead of being forced
+            onto the highest wanted mode; records hold ``n_modes + n_guard`` pairs.
         directory: Where to store ``steps.csv`` / ``state.h5`` and to resume from.
         progress: Called with every new record (default: log on rank 0 at INFO).
         mode_writer: Called as ``mode_writer(model, record, modes)`` at every new step,
@@ -156,6 +159,7 @@ def sweep(model: NonlinearModel, loads: Sequence[Load], *, n_modes: int = 4,
     """
     w = model.create_w()
     path = Path(directory) if directory is not None else None
+    n_modes += n_guard
     records, prev_modes, labels = [], None, np.arange(n_modes)
     if path is not None:
         path.mkdir(parents=True, exist_ok=True)

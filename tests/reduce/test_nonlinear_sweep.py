@@ -11,6 +11,7 @@ import pytest
 
 pytestmark = pytest.mark.petsc
 
+from reduce.nonlinear.flexure import flexure_model  # noqa: E402
 from reduce.nonlinear.material import SaintVenantKirchhoff  # noqa: E402
 from reduce.nonlinear.model import Load, NonlinearModel  # noqa: E402
 from reduce.nonlinear.output import mode_writer  # noqa: E402
@@ -81,5 +82,20 @@ def test_tracked_curves_join_two_sweeps_at_zero(tmp_path):
     assert np.all(np.diff(phi) >= 0) and phi[0] < 0 < phi[-1]
     zero = np.flatnonzero(phi == 0.0)
     assert zero.size == 2 and np.allclose(freq[zero[0]], freq[zero[1]], rtol=1e-12)
-    assert freq.shape == (6, 3)
+    assert freq.shape == (6, 3 + 2)  # two guard modes by default
     assert plot_tracked(paths, tmp_path / "f.png").stat().st_size > 1000
+
+
+def test_guard_modes_let_a_descending_mode_cross_the_fourth():
+    """Sect. 5.1 flexure (coarse): for M > 0 a torsion-like mode descends through mode 4.
+
+    With two guard modes every mode finds its own shape at the next step (MAC > 0.9) and
+    the tracked order departs from the frequency order; without guards the fourth label is
+    forced onto an unrelated shape, which the MAC reports.
+    """
+    loads = [Load.moment_z(m) for m in (0.0, 0.02, 0.04, 0.06)]
+    guarded = sweep(flexure_model(MPI.COMM_WORLD, (8, 2, 8)), loads, n_modes=4, n_guard=2)
+    assert min(r.mac[r.labels < 4].min() for r in guarded) > 0.9
+    assert any((r.labels[:4] != np.arange(4)).any() for r in guarded)
+    bare = sweep(flexure_model(MPI.COMM_WORLD, (8, 2, 8)), loads, n_modes=4, n_guard=0)
+    assert min(r.mac.min() for r in bare) < 0.5
