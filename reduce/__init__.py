@@ -3,17 +3,21 @@
 Python API::
 
     import reduce
-    spec = reduce.load_spec("component.toml")      # or reduce.spec_from_dict({...})
-    result = reduce.reduce_component(spec)         # -> reduce.Reduction
+    result = reduce.reduce("part.toml")            # spec, dict or path; CAD import included
+    result.S_bar, result.frequencies_hz, result.timings, result.output, result.faces
 
-The DOLFINx stack is imported on first use of :func:`reduce_component`.
+    spec = reduce.load_spec("component.toml")      # or reduce.spec_from_dict({...})
+    result = reduce.reduce_component(spec)         # -> reduce.Reduction (no CAD, no cache)
+
+The DOLFINx stack is imported on first use of :func:`reduce` or :func:`reduce_component`.
 """
 
 from __future__ import annotations
 
 from reduce.spec import Spec, load_spec, spec_from_dict
 
-__all__ = ["Reduction", "Spec", "load_spec", "reduce_component", "spec_from_dict"]
+__all__ = ["Reduction", "Spec", "load_spec", "reduce", "reduce_component", "run_batch",
+           "spec_from_dict"]
 
 
 def __getattr__(name):
@@ -21,4 +25,8 @@ def __getattr__(name):
         from reduce import reductor
 
         return getattr(reductor, name)
+    if name in ("reduce", "run_batch"):
+        from reduce import pipeline
+
+        return getattr(pipeline, name)
     raise AttributeError(f"module 'reduce' has no attribute {name!r}")

@@ -1,8 +1,11 @@
-"""Command line: ``python -m reduce component.toml [--json] [--output FILE]``.
+"""Command line: ``python -m reduce component.toml [more.toml ...] [--json] [--output FILE]``.
 
-A thin wrapper over :func:`reduce.load_spec` and :func:`reduce.reduce_component`.
-Bad input gives one line on stderr and exit status 2; progress goes to stderr on
-rank 0; ``--json`` prints a machine-readable summary on stdout.
+A thin wrapper over :func:`reduce.pipeline.reduce` (one spec) and
+:func:`reduce.pipeline.run_batch` (several specs, or ``--batch list.txt``).  Bad input
+gives one line on stderr and exit status 2; progress and the chosen CAD interfaces go
+to stderr on rank 0; ``--json`` prints a machine-readable summary on stdout.  A batch
+prints a summary table and exits with 0 (all succeeded), 2 (some specs had bad input)
+or 1 (some failed otherwise).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import sys
 from pathlib import Path
 
 from dynamics.exceptions import SuperelementError
-from reduce.spec import SPEC_HELP, load_spec
+from reduce.spec import SPEC_HELP
 
 EXIT_BAD_INPUT = 2
 
@@ -23,15 +26,24 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m reduce",
         description="Reduce a solid FE component with two interface surfaces to a two-node "
-                    "superelement file (Boer et al., Sects. 2-3). Run under "
+                    "superelement file (Boer et al., Sects. 2-3). The mesh comes from a .msh "
+                    "file, a meshes/ script or a CAD file (STEP, IGES, BREP). Several specs "
+                    "are reduced one after another, with a summary table. Run under "
                     "`mpiexec -n N python -m reduce ...` for a parallel reduction.",
         epilog=SPEC_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("spec", type=Path, help="component spec (TOML); see the keys below")
+    p.add_argument("spec", type=Path, nargs="*", help="component spec(s) (TOML); see the keys "
+                                                      "below")
+    p.add_argument("--batch", type=Path, metavar="LIST",
+                   help="file with one spec path per line (# comments; relative to the file)")
     p.add_argument("--output", type=Path, metavar="FILE",
-                   help="superelement file to write (overrides [output] file; "
+                   help="superelement file to write (overrides [output] file; one spec only; "
                         "default: the spec's output.file, or superelement.h5 next to it)")
+    p.add_argument("--cache", type=Path, metavar="DIR",
+                   help="CAD mesh cache folder (default: [mesh] cache, or .reduce-cache next "
+                        "to the output file)")
     p.add_argument("--json", action="store_true",
-                   help="print a JSON summary (output file, DOFs, timings, frequencies, checks)")
+                   help="print a JSON summary (output file, DOFs, timings, frequencies, "
+                        "checks, chosen CAD faces); a list for a batch")
     p.add_argument("--quiet", action="store_true", help="no progress messages on stderr")
     return p
 
@@ -43,31 +55,110 @@ def main(argv: list[str] | None = None) -> int:
 
     rank = MPI.COMM_WORLD.rank
     try:
-        spec = load_spec(args.spec)
-        if args.output is not None:
-            out = dataclasses.replace(spec.output, file=args.output.resolve())
-            spec = dataclasses.replace(spec, output=out)
-        from reduce.reductor import reduce_component
-
-        result = reduce_component(spec, progress=None if args.quiet or rank else _progress)
+        specs = _specs(args)
     except SuperelementError as exc:
-        if rank == 0:
-            print(f"reduce: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return _bad_input(exc, rank)
+    if args.batch is None and len(specs) == 1:
+        return _single(args, specs[0], rank)
+    return _batch(args, specs, rank)
+
+
+def _specs(args) -> list[Path]:
+    from reduce.errors import SpecError
+
+    specs = list(args.spec)
+    if args.batch is not None:
+        from reduce.pipeline import read_batch_list
+
+        try:
+            specs += read_batch_list(args.batch)
+        except OSError as exc:
+            raise SpecError(f"{args.batch}: cannot read the batch list ({exc.strerror})") \
+                from None
+    if not specs:
+        raise SpecError("no spec given (python -m reduce SPEC.toml [...] or --batch LIST)")
+    if args.output is not None and len(specs) > 1:
+        raise SpecError("--output needs a single spec; set [output] file in each spec")
+    return specs
+
+
+def _bad_input(exc: Exception, rank: int) -> int:
+    if rank == 0:
+        print(f"reduce: error: {exc}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _single(args, spec: Path, rank: int) -> int:
+    quiet = args.quiet or rank
+    try:
+        from reduce.pipeline import reduce
+
+        result = reduce(spec, output_file=args.output, cache_dir=args.cache,
+                        progress=None if quiet else _progress,
+                        notes=None if quiet else _note)
+    except SuperelementError as exc:
+        return _bad_input(exc, rank)
     if args.json and rank == 0:
         print(json.dumps(summary(result), indent=2, sort_keys=True))
     return 0
+
+
+def _batch(args, specs: list[Path], rank: int) -> int:
+    from reduce.pipeline import exit_status, run_batch, summary_table
+
+    quiet = args.quiet or rank
+    items = run_batch(specs, cache_dir=args.cache,
+                      progress=None if quiet else _named_progress,
+                      notes=None if quiet else _named_note)
+    if rank == 0:
+        for item in items:
+            if item.status != "ok":
+                print(f"reduce: error: {item.spec}: {item.message}", file=sys.stderr)
+        table = summary_table(items)
+        if args.json:
+            print(json.dumps([_item_summary(i) for i in items], indent=2, sort_keys=True))
+            print(table, file=sys.stderr)
+        else:
+            print(table)
+    return exit_status(items)
 
 
 def _progress(stage: str, seconds: float) -> None:
     print(f"reduce: {stage:<17s} {seconds:8.2f} s", file=sys.stderr, flush=True)
 
 
+def _note(text: str) -> None:
+    print(f"reduce: {text}", file=sys.stderr, flush=True)
+
+
+def _named_progress(name: str, stage: str, seconds: float) -> None:
+    print(f"reduce: [{name}] {stage:<17s} {seconds:8.2f} s", file=sys.stderr, flush=True)
+
+
+def _named_note(name: str, text: str) -> None:
+    print(f"reduce: [{name}] {text}", file=sys.stderr, flush=True)
+
+
 def summary(result) -> dict:
     """The machine-readable summary printed by ``--json``."""
     d = result.data
-    return {"output": str(result.output), "modes_file": str(result.modes_file or ""),
-            "n_dofs": result.n_dofs, "l0": d.l0, "eta_names": list(d.eta_names),
-            "timings_s": result.timings,
-            "normal_frequencies_hz": [float(f) for f in d.normal_frequencies_hz],
-            "checks": result.checks}
+    found = {"output": str(result.output), "modes_file": str(result.modes_file or ""),
+             "n_dofs": result.n_dofs, "l0": d.l0, "eta_names": list(d.eta_names),
+             "timings_s": result.timings,
+             "normal_frequencies_hz": [float(f) for f in d.normal_frequencies_hz],
+             "checks": result.checks}
+    faces = getattr(result, "faces", None)
+    if faces:
+        found["interfaces"] = {side: dataclasses.asdict(r) for side, r in faces.items()}
+        found["mesh"] = {"file": result.cad.msh, "cached": result.mesh_cached,
+                         "element_size_m": result.cad.size, "cad": result.cad.source,
+                         "quality": dataclasses.asdict(result.cad.quality)}
+    return found
+
+
+def _item_summary(item) -> dict:
+    found = {"name": item.name, "spec": item.spec, "status": item.status,
+             "message": item.message, "seconds": item.seconds}
+    if item.result is not None:
+        found |= summary(item.result)
+    return found

@@ -2,7 +2,8 @@
 
 :func:`read_mesh` reads a gmsh ``.msh`` file (physical groups become cell and facet
 tags, names are kept); :func:`from_tags` wraps a mesh built in memory (tests,
-scripts).  Coordinates are scaled to metres on load.
+scripts); :func:`mesh_from_cad` meshes the CAD part of a spec (``[mesh] cad``) with
+``meshes.cad``, through its content-hash cache.  Coordinates are in metres after load.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 
 from dynamics.exceptions import SuperelementError
 from reduce.errors import MeshError
+from reduce.spec import InterfaceSpec, Spec
 
 
 @dataclass(frozen=True)
@@ -144,3 +146,72 @@ def from_tags(mesh: dolfinx.mesh.Mesh, cell_tags, facet_tags=None, groups=None,
 def cell_type_name(mesh: dolfinx.mesh.Mesh) -> str:
     """'tetrahedron' or 'hexahedron' (the element family follows the mesh)."""
     return mesh.topology.cell_type.name
+
+
+# ------------------------------------------------------------------------ CAD input
+def cad_options(spec: Spec) -> dict:
+    """Keyword arguments of ``meshes.cad.mesh_cad`` for a CAD spec (SI lengths).
+
+    Every spec length (selector points and tolerances, ``size``, refinement distance) is
+    in ``mesh.unit``; it is converted to metres here, the only place it is converted.
+    The geometry itself is converted by OpenCASCADE on import (``meshes.cad_gmsh``).
+    """
+    from meshes.cad import Interface, InterfaceRefinement
+
+    cad, s = spec.mesh.cad, spec.mesh.scale
+    refinement = None
+    if cad.refine_ratio is not None:
+        distance = None if cad.refine_distance is None else cad.refine_distance * s
+        refinement = InterfaceRefinement(cad.refine_ratio, distance)
+    interfaces = {side: Interface(_selector(spec.interfaces[side], s),
+                                  warping=spec.interfaces[side].warping)
+                  for side in ("p", "q")}
+    return {"interfaces": interfaces, "unit": cad.unit,
+            "size": None if cad.size is None else cad.size * s,
+            "target_dofs": cad.target_dofs, "order": spec.mesh.degree, "cell": cad.cell,
+            "refine_near_interfaces": refinement, "materials": cad_materials(spec)}
+
+
+def _selector(i: InterfaceSpec, scale: float):
+    """The ``meshes.cad_select`` selector of one CAD interface (lengths × ``scale``)."""
+    from meshes.cad import FaceAtPoint, FacesColoured, FacesInPlane, FacesNamed
+
+    if i.at is not None:
+        return FaceAtPoint(tuple(scale * x for x in i.at.point), i.at.tol * scale)
+    if i.plane is not None:
+        return FacesInPlane(tuple(scale * x for x in i.plane.point), i.plane.normal,
+                            i.plane.tol * scale)
+    if i.colour is not None:
+        return FacesColoured(i.colour[0], i.colour[1])
+    return FacesNamed(i.name)
+
+
+def cad_materials(spec: Spec) -> dict | None:
+    """{CAD solid index or name: volume group}; None (one group per solid) for one material."""
+    if len(spec.materials) == 1 and not spec.materials[0].solids:
+        return None
+    return {solid: m.group for m in spec.materials for solid in m.solids}
+
+
+def mesh_from_cad(spec: Spec, out: Path, cache_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD):
+    """Mesh ``spec.mesh.cad`` (or reuse the cached mesh) and read it (collective).
+
+    Returns:
+        (ComponentMesh in metres, ``meshes.cad.CadMeshResult``); ``result.cached`` tells
+        whether meshing was skipped.
+
+    Raises:
+        MeshError: the CAD file does not exist.
+        CadError: the file cannot be meshed as asked (unit, interface selection, ...).
+    """
+    from meshes.cad import mesh_cad_cached
+
+    path = spec.mesh.cad.file
+    if not path.is_file():
+        raise MeshError(f"mesh.cad: CAD file {path} does not exist")
+    result = mesh_cad_cached(path, cache_dir=cache_dir, out=out, comm=comm, **cad_options(spec))
+    cmesh = read_mesh(Path(result.msh), comm, 1.0)
+    sha = hashlib.sha256(path.read_bytes()).hexdigest() if comm.rank == 0 else None
+    cmesh.source.update(cad=str(path), cad_sha256=comm.bcast(sha, root=0),
+                        cad_report=result.to_dict())
+    return cmesh, result

@@ -18,6 +18,10 @@ from reduce.errors import SpecError
 
 #: Length units accepted by ``mesh.length_unit`` and their size in metres.
 LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6}
+#: Units accepted by ``mesh.unit`` of a CAD spec (a superset of :data:`LENGTH_UNITS`).
+CAD_UNITS = LENGTH_UNITS | {"in": 0.0254, "ft": 0.3048}
+#: CAD file suffixes accepted by ``mesh.cad``.
+CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
 #: Element families accepted by ``mesh.element`` (tet or hex follows the mesh).
 ELEMENTS = {"P1": 1, "P2": 2}
 
@@ -45,6 +49,7 @@ class MeshSpec:
     parameters: dict = field(default_factory=dict)
     element: str = "P2"
     length_unit: str = "m"
+    cad: CadSpec | None = None
 
     @property
     def degree(self) -> int:
@@ -53,25 +58,53 @@ class MeshSpec:
 
     @property
     def scale(self) -> float:
-        """Size of one mesh length unit in metres."""
-        return LENGTH_UNITS[self.length_unit]
+        """Size of one spec length unit in metres."""
+        return CAD_UNITS[self.length_unit]
+
+
+@dataclass(frozen=True)
+class CadSpec:
+    """``[mesh] cad = "part.step"``: how a CAD part is meshed (lengths in the spec unit).
+
+    ``unit`` is the file's length unit as declared by the user (None: the STEP/IGES
+    header's); it is also the unit of every length in the spec.  Exactly one of ``size``
+    (element size) and ``target_dofs``.  ``refine_ratio``/``refine_distance`` make the
+    elements smaller near the interfaces; ``cell`` is "tet" or "hex"; ``cache`` is the
+    mesh cache folder (None: ``.reduce-cache`` next to the output file).
+    """
+
+    file: Path
+    unit: str | None = None
+    size: float | None = None
+    target_dofs: int | None = None
+    refine_ratio: float | None = None
+    refine_distance: float | None = None
+    cell: str = "tet"
+    cache: Path | None = None
 
 
 @dataclass(frozen=True)
 class MaterialSpec:
-    """``[[material]]``: isotropic linear elastic material of one volume group (SI)."""
+    """``[[material]]``: isotropic linear elastic material of one volume group (SI).
+
+    In a CAD spec, ``solids`` lists the CAD solids (index or name) of this material and
+    ``group`` is the volume group written for them (``material<i>``).
+    """
 
     group: str | int
     E: float
     nu: float
     rho: float
+    solids: tuple[str | int, ...] = ()
 
 
 @dataclass(frozen=True)
 class InterfaceSpec:
     """``[interface.p]`` / ``[interface.q]``: one interface surface and its boundary node.
 
-    Exactly one of ``group`` (facet physical group name or tag) and ``plane``.
+    Exactly one of ``group`` (facet physical group name or tag) and ``plane``; with a
+    CAD mesh exactly one of ``at``, ``plane``, ``colour`` ((r, g, b), tolerance) and
+    ``name`` (a face-name pattern), which select CAD faces (``meshes.cad_select``).
     ``node`` is the boundary-node position (spec length unit; None = interface
     centroid, Sect. 2.1.1).  ``warping`` asks for the warping mode W_d of this side
     (Eq. 4); ``identifier`` overrides the trace fingerprint stored in the file.
@@ -82,6 +115,17 @@ class InterfaceSpec:
     node: tuple[float, float, float] | None = None
     warping: bool = False
     identifier: str | None = None
+    at: PointSpec | None = None
+    colour: tuple[tuple[int, int, int], int] | None = None
+    name: str | None = None
+
+
+@dataclass(frozen=True)
+class PointSpec:
+    """A CAD interface given as the face(s) passing within ``tol`` of ``point`` (spec unit)."""
+
+    point: tuple[float, float, float]
+    tol: float = 1e-6
 
 
 @dataclass(frozen=True)
@@ -171,10 +215,17 @@ def spec_from_dict(data: dict, base_dir: str | Path = ".", text: str = "") -> Sp
     for side in ("p", "q"):
         if side not in ifaces:
             raise SpecError(f"spec: [interface.{side}] is required")
+    mesh = _mesh(_table(data["mesh"], "mesh"), base)
+    cad = mesh.cad is not None
+    materials = tuple(_material(m, i, cad) for i, m in enumerate(data["material"]))
+    if cad and len(materials) > 1 and not all(m.solids for m in materials):
+        raise SpecError("spec: with several [[material]] tables in a CAD spec every one "
+                        "needs 'solid' (CAD solid index or name, or a list of them)")
     return Spec(
-        mesh=_mesh(_table(data["mesh"], "mesh"), base),
-        materials=tuple(_material(m, i) for i, m in enumerate(data["material"])),
-        interfaces={s: _interface(_table(ifaces[s], f"interface.{s}"), s) for s in ("p", "q")},
+        mesh=mesh,
+        materials=materials,
+        interfaces={s: _interface(_table(ifaces[s], f"interface.{s}"), s, cad)
+                    for s in ("p", "q")},
         frame=_frame(_table(data.get("frame", {}), "frame")),
         modes=_modes(_table(data.get("modes", {}), "modes")),
         output=_output(_table(data.get("output", {}), "output"), base),
@@ -224,20 +275,30 @@ def _group(value, where: str) -> str | int:
     return value
 
 
+_MESH_KEYS = {"file", "script", "parameters", "element", "length_unit"}
+_CAD_KEYS = {"cad", "unit", "size", "target_dofs", "refine_near_interfaces", "cell", "cache"}
+
+
 def _mesh(t: dict, base: Path) -> MeshSpec:
-    _no_unknown(t, {"file", "script", "parameters", "element", "length_unit"}, "mesh")
+    _no_unknown(t, _MESH_KEYS | _CAD_KEYS, "mesh")
+    element = t.get("element", "P2")
+    if element not in ELEMENTS:
+        raise SpecError(f"spec: mesh.element must be one of {sorted(ELEMENTS)}, got {element!r}")
+    if "cad" in t:
+        cad = _cad(t, base)
+        return MeshSpec(element=element, length_unit=cad.unit or "m", cad=cad)
+    cad_only = sorted(set(t) & (_CAD_KEYS - {"cad"}))
+    if cad_only:
+        raise SpecError(f"spec: mesh key(s) {cad_only} need a CAD file (mesh.cad)")
     if "file" in t and (not isinstance(t["file"], str) or not t["file"]):
         raise SpecError(f"spec: mesh.file must be a path, got {t['file']!r}")
     if "file" in t and "script" in t:
-        raise SpecError("spec: [mesh] needs one of 'file' and 'script', not both")
+        raise SpecError("spec: [mesh] needs one of 'file', 'script' and 'cad', not several")
     script = t.get("script")
     if script is not None and (not isinstance(script, str) or not script.isidentifier()):
         raise SpecError(f"spec: mesh.script must be the name of a module in meshes/, "
                         f"got {script!r}")
     params = _table(t.get("parameters", {}), "mesh.parameters")
-    element = t.get("element", "P2")
-    if element not in ELEMENTS:
-        raise SpecError(f"spec: mesh.element must be one of {sorted(ELEMENTS)}, got {element!r}")
     unit = t.get("length_unit", "m")
     if unit not in LENGTH_UNITS:
         raise SpecError(
@@ -247,17 +308,77 @@ def _mesh(t: dict, base: Path) -> MeshSpec:
                     length_unit=unit)
 
 
-def _material(t, i: int) -> MaterialSpec:
+def _cad(t: dict, base: Path) -> CadSpec:
+    """The CAD keys of ``[mesh]`` (``cad`` is present)."""
+    clash = sorted(set(t) & {"file", "script", "parameters", "length_unit"})
+    if clash:
+        raise SpecError(f"spec: mesh.cad cannot be combined with mesh key(s) {clash}; the "
+                        "CAD unit is mesh.unit, and it is the unit of every spec length")
+    path = t["cad"]
+    if not isinstance(path, str) or Path(path).suffix.lower() not in CAD_SUFFIXES:
+        raise SpecError(f"spec: mesh.cad must be a CAD file ({', '.join(CAD_SUFFIXES)}), "
+                        f"got {path!r}")
+    unit = t.get("unit")
+    if unit is not None and unit not in CAD_UNITS:
+        raise SpecError(f"spec: mesh.unit must be one of {sorted(CAD_UNITS)}, got {unit!r}")
+    if ("size" in t) == ("target_dofs" in t):
+        raise SpecError("spec: a CAD mesh needs exactly one of mesh.size (element size) and "
+                        "mesh.target_dofs")
+    dofs = t.get("target_dofs")
+    if dofs is not None and (isinstance(dofs, bool) or not isinstance(dofs, int) or dofs < 1):
+        raise SpecError(f"spec: mesh.target_dofs must be a positive integer, got {dofs!r}")
+    cell = t.get("cell", "tet")
+    if cell not in ("tet", "hex"):
+        raise SpecError(f"spec: mesh.cell must be 'tet' or 'hex', got {cell!r}")
+    cache = t.get("cache")
+    if cache is not None and (not isinstance(cache, str) or not cache):
+        raise SpecError(f"spec: mesh.cache must be a folder, got {cache!r}")
+    ratio, distance = _refinement(t.get("refine_near_interfaces"))
+    return CadSpec(file=(base / path).resolve(), unit=unit,
+                   size=_number(t, "size", "mesh", positive=True) if "size" in t else None,
+                   target_dofs=dofs, refine_ratio=ratio, refine_distance=distance, cell=cell,
+                   cache=None if cache is None else (base / cache).resolve())
+
+
+def _refinement(value) -> tuple[float | None, float | None]:
+    """``refine_near_interfaces = 0.5`` or ``{ratio = 0.5, distance = 10.0}``."""
+    if value is None:
+        return None, None
+    where = "mesh.refine_near_interfaces"
+    table = value if isinstance(value, dict) else {"ratio": value}
+    _no_unknown(table, {"ratio", "distance"}, where)
+    ratio = _number(table, "ratio", where, positive=True)
+    if ratio > 1.0:
+        raise SpecError(f"spec: {where}.ratio must lie in (0, 1], got {ratio!r}")
+    distance = _number(table, "distance", where, positive=True) if "distance" in table else None
+    return ratio, distance
+
+
+def _material(t, i: int, cad: bool = False) -> MaterialSpec:
     where = f"material[{i}]"
     t = _table(t, where)
-    _no_unknown(t, {"group", "E", "nu", "rho"}, where)
-    if "group" not in t:
+    _no_unknown(t, {"E", "nu", "rho"} | ({"solid"} if cad else {"group"}), where)
+    if not cad and "group" not in t:
         raise SpecError(f"spec: {where}.group is required")
     nu = _number(t, "nu", where)
     if not -1.0 < nu < 0.5:
         raise SpecError(f"spec: {where}.nu must lie in (-1, 0.5), got {nu!r}")
-    return MaterialSpec(group=_group(t["group"], where), E=_number(t, "E", where, positive=True),
-                        nu=nu, rho=_number(t, "rho", where, positive=True))
+    return MaterialSpec(group=f"material{i}" if cad else _group(t["group"], where),
+                        E=_number(t, "E", where, positive=True),
+                        nu=nu, rho=_number(t, "rho", where, positive=True),
+                        solids=_solids(t.get("solid"), where) if cad else ())
+
+
+def _solids(value, where: str) -> tuple[str | int, ...]:
+    """``solid = 0``, ``solid = "bracket"`` or a list of them (CAD solid index or name)."""
+    if value is None:
+        return ()
+    items = value if isinstance(value, list) else [value]
+    for v in items:
+        if isinstance(v, bool) or not isinstance(v, str | int) or v == "":
+            raise SpecError(f"spec: {where}.solid must be a CAD solid index or name (or a "
+                            f"list of them), got {value!r}")
+    return tuple(items)
 
 
 def _plane(t, where: str) -> PlaneSpec:
@@ -271,11 +392,24 @@ def _plane(t, where: str) -> PlaneSpec:
                      tol=_number(t, "tol", where, 1e-6, positive=True))
 
 
-def _interface(t: dict, side: str) -> InterfaceSpec:
+_SELECTORS = {False: ("group", "plane"), True: ("at", "plane", "colour", "name")}
+
+
+def _interface(t: dict, side: str, cad: bool = False) -> InterfaceSpec:
     where = f"interface.{side}"
-    _no_unknown(t, {"group", "plane", "node", "warping", "identifier"}, where)
-    if ("group" in t) == ("plane" in t):
-        raise SpecError(f"spec: {where} needs exactly one of 'group' and 'plane'")
+    selectors = _SELECTORS[cad]
+    extra = {"tol", "colour_tol"} if cad else set()
+    allowed = set(selectors) | extra | {"node", "warping", "identifier"}
+    misplaced = sorted(set(t) & (set(_SELECTORS[not cad]) | {"tol", "colour_tol"}) - allowed)
+    if misplaced:
+        hint = "a mesh file (mesh.file or mesh.script)" if not cad else "mesh.cad"
+        raise SpecError(f"spec: {where}: key(s) {misplaced} are not used with {hint}; "
+                        f"select the interface with one of {list(selectors)}")
+    _no_unknown(t, allowed, where)
+    given = [k for k in selectors if k in t]
+    if len(given) != 1:
+        names = " and ".join(", ".join(repr(k) for k in selectors).rsplit(", ", 1))
+        raise SpecError(f"spec: {where} needs exactly one of {names}, got {given}")
     warping = t.get("warping", False)
     if not isinstance(warping, bool):
         raise SpecError(f"spec: {where}.warping must be true or false, got {warping!r}")
@@ -286,7 +420,32 @@ def _interface(t: dict, side: str) -> InterfaceSpec:
         group=_group(t["group"], where) if "group" in t else None,
         plane=_plane(t["plane"], f"{where}.plane") if "plane" in t else None,
         node=_vector(t["node"], f"{where}.node") if "node" in t else None,
-        warping=warping, identifier=ident)
+        warping=warping, identifier=ident, **_cad_selector(t, where))
+
+
+def _cad_selector(t: dict, where: str) -> dict:
+    """The ``at``/``tol``, ``colour``/``colour_tol`` and ``name`` keys of a CAD interface."""
+    if "tol" in t and "at" not in t:
+        raise SpecError(f"spec: {where}.tol belongs to 'at' (a plane has its own tol)")
+    if "colour_tol" in t and "colour" not in t:
+        raise SpecError(f"spec: {where}.colour_tol belongs to 'colour'")
+    found = {}
+    if "at" in t:
+        found["at"] = PointSpec(_vector(t["at"], f"{where}.at"),
+                                _number(t, "tol", where, 1e-6, positive=True))
+    if "colour" in t:
+        rgb, tol = t["colour"], t.get("colour_tol", 0)
+        ok = isinstance(rgb, list) and len(rgb) == 3 and all(
+            isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in rgb)
+        if not ok or isinstance(tol, bool) or not isinstance(tol, int) or tol < 0:
+            raise SpecError(f"spec: {where}.colour must be [r, g, b] with integers 0-255 "
+                            f"(colour_tol a non-negative integer), got {rgb!r}")
+        found["colour"] = (tuple(rgb), tol)
+    if "name" in t:
+        if not isinstance(t["name"], str) or not t["name"]:
+            raise SpecError(f"spec: {where}.name must be a face-name pattern, got {t['name']!r}")
+        found["name"] = t["name"]
+    return found
 
 
 def _frame(t: dict) -> FrameSpec:

@@ -1,0 +1,254 @@
+"""Pipelines: spec → mesh (CAD import, cached) → reduction → superelement file; batches.
+
+:func:`reduce` is the Python API behind ``python -m reduce``: it takes a :class:`Spec`,
+a dict with the TOML structure or a TOML path, meshes a CAD part if the spec has
+``[mesh] cad`` (reusing the mesh when the file and the options are unchanged, by
+content hash, ``meshes.cad.mesh_cad_cached``), runs
+:func:`reduce.reductor.reduce_component` and writes the same file as the command
+line.  :func:`run_batch` reduces several specs one after another; a failing spec is
+recorded and the others still run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mpi4py import MPI
+
+from dynamics.exceptions import SuperelementError
+from reduce import output, reductor
+from reduce.mesh import mesh_from_cad
+from reduce.spec import InterfaceSpec, MaterialSpec, MeshSpec, Spec, load_spec, spec_from_dict
+
+#: Default mesh cache folder, next to the output file.
+CACHE_DIR = ".reduce-cache"
+
+#: notes(text) receives what the pipeline chose (interfaces, cache hits), one line each.
+Notes = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Reduction(reductor.Reduction):
+    """A :class:`reduce.reductor.Reduction` with what the pipeline added.
+
+    Attributes:
+        name: the spec's name (its file stem, or "spec").
+        faces: "p"/"q" -> the chosen CAD faces (``meshes.cad.InterfaceReport``: faces,
+            area, centroid, outward normal, planarity, mesh facets); empty without CAD.
+        cad: the full ``meshes.cad.CadMeshResult`` (None without CAD).
+        mesh_cached: the CAD mesh was reused from the cache (meshing skipped).
+    """
+
+    name: str = "spec"
+    faces: dict = field(default_factory=dict)
+    cad: object | None = None
+    mesh_cached: bool = False
+
+
+def _as_spec(spec: Spec | dict | str | Path) -> tuple[Spec, str]:
+    if isinstance(spec, Spec):
+        return spec, "spec"
+    if isinstance(spec, dict):
+        return spec_from_dict(spec), "spec"
+    return load_spec(spec), Path(spec).stem
+
+
+def reduce(spec: Spec | dict | str | Path, *, output_file: str | Path | None = None,
+           cache_dir: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+           progress: reductor.Progress | None = None, notes: Notes | None = None,
+           write: bool = True, keep_basis: bool = False) -> Reduction:
+    """Reduce one component from its spec, CAD import included (collective over ``comm``).
+
+    Args:
+        spec: a Spec, a dict with the TOML structure, or a TOML file path.
+        output_file: replaces ``[output] file``.
+        cache_dir: mesh cache folder; default ``[mesh] cache``, else ``.reduce-cache``
+            next to the output file.
+        comm: the communicator of the reduction (and of the CAD meshing: rank 0 meshes).
+        progress: called with (stage, seconds) after every stage, "mesh" included.
+        notes: called with one line of text per chosen interface and for a cache hit.
+        write: write the superelement file (and the mode shapes if asked for).
+        keep_basis: keep [V W] and the node coordinates in the result.
+
+    Returns:
+        The reduction; ``timings["mesh"]`` is the CAD meshing (or cache lookup) and read.
+    """
+    spec, name = _as_spec(spec)
+    if output_file is not None:
+        spec = dataclasses.replace(
+            spec, output=dataclasses.replace(spec.output, file=Path(output_file).resolve()))
+    if spec.mesh.cad is None:
+        result = reductor.reduce_component(spec, comm=comm, progress=progress, write=write,
+                                           keep_basis=keep_basis)
+        return _extend(result, name=name)
+    return _reduce_cad(spec, name, cache_dir, comm, progress, notes, write, keep_basis)
+
+
+def _reduce_cad(spec, name, cache_dir, comm, progress, notes, write, keep_basis) -> Reduction:
+    start = time.perf_counter()
+    cache = Path(cache_dir) if cache_dir is not None else (
+        spec.mesh.cad.cache or spec.output.file.parent / CACHE_DIR)
+    cmesh, cad = mesh_from_cad(spec, spec.output.file.with_suffix(".msh"), cache, comm)
+    mesh_seconds = comm.bcast(time.perf_counter() - start, root=0)
+    if notes is not None:
+        for line in describe_cad(cad):
+            notes(line)
+    if progress is not None:
+        progress("mesh", mesh_seconds)
+    with_modes = write and spec.output.modes_file is not None
+    result = reductor.reduce_component(
+        resolved_spec(spec, cad), mesh=cmesh, comm=comm, progress=_without_mesh(progress),
+        write=with_modes, keep_basis=keep_basis)
+    timings = {**result.timings, "mesh": mesh_seconds}
+    data = dataclasses.replace(result.data, timings={k: v for k, v in timings.items()
+                                                      if k != "output"})
+    out = result.output
+    if write:
+        start = time.perf_counter()
+        out = output.write_superelement(comm, spec.output.file, data)
+        timings["output"] = timings.get("output", 0.0) + comm.bcast(
+            time.perf_counter() - start, root=0)
+        if progress is not None:
+            progress("output", timings["output"])
+    result = dataclasses.replace(result, data=data, timings=timings, output=out)
+    return _extend(result, name=name, faces=dict(cad.interfaces), cad=cad,
+                   mesh_cached=cad.cached)
+
+
+def _without_mesh(progress):
+    """The progress callback without the stages reported here ("mesh", "output")."""
+    if progress is None:
+        return None
+    return lambda stage, seconds: None if stage in ("mesh", "output") else progress(stage,
+                                                                                      seconds)
+
+
+def _extend(result: reductor.Reduction, **extra) -> Reduction:
+    fields = {f.name: getattr(result, f.name) for f in dataclasses.fields(reductor.Reduction)}
+    return Reduction(**fields, **extra)
+
+
+def resolved_spec(spec: Spec, cad) -> Spec:
+    """The spec of the meshed part: groups "p"/"q", materials by volume group, metres.
+
+    ``cad`` is the ``CadMeshResult``.  Boundary nodes are converted to metres, so the
+    resolved spec has ``length_unit = "m"`` like the mesh.
+    """
+    scale = spec.mesh.scale
+    interfaces = {side: InterfaceSpec(
+        group=side, warping=i.warping, identifier=i.identifier,
+        node=None if i.node is None else tuple(scale * x for x in i.node))
+        for side, i in spec.interfaces.items()}
+    materials = spec.materials
+    if len(materials) == 1 and not materials[0].solids:  # one group per solid, same material
+        groups = sorted({s.group for s in cad.solids})
+        materials = tuple(dataclasses.replace(materials[0], group=g) for g in groups)
+    materials = tuple(MaterialSpec(group=m.group, E=m.E, nu=m.nu, rho=m.rho)
+                      for m in materials)
+    mesh = MeshSpec(file=Path(cad.msh), element=spec.mesh.element, length_unit="m")
+    return dataclasses.replace(spec, mesh=mesh, materials=materials, interfaces=interfaces)
+
+
+def describe_cad(cad) -> list[str]:
+    """One line per chosen interface (faces, area, centroid, normal, planarity), and the mesh."""
+    lines = []
+    for side, r in cad.interfaces.items():
+        c = ", ".join(f"{x:.6g}" for x in r.centroid)
+        n = ", ".join(f"{x + 0.0:.4f}" for x in r.normal)  # + 0.0: no "-0.0000"
+        lines.append(f"interface {side}: CAD faces {list(r.faces)}, area {r.area:.6g} m^2, "
+                     f"centroid ({c}) m, outward normal ({n}), planarity {r.planarity:.2g}, "
+                     f"{r.n_facets} mesh facets")
+    how = f"reused from the cache ({cad.msh})" if cad.cached else f"written to {cad.msh}"
+    lines.append(f"mesh: {cad.n_dofs} DOFs at element size {cad.size:.4g} m, {how}")
+    return lines
+
+
+def face_summary(result: Reduction) -> dict:
+    """The chosen CAD faces as plain JSON (for ``--json``)."""
+    return {side: dataclasses.asdict(r) for side, r in result.faces.items()}
+
+
+# ------------------------------------------------------------------------------ batch
+@dataclass(frozen=True)
+class BatchItem:
+    """One spec of a batch: its name, status ("ok", "bad input", "failed") and result."""
+
+    name: str
+    spec: str
+    status: str
+    message: str = ""
+    seconds: float = 0.0
+    result: Reduction | None = field(default=None, repr=False)
+
+
+def run_batch(specs: Sequence[str | Path], *, comm: MPI.Comm = MPI.COMM_WORLD,
+              progress: Callable[[str, str, float], None] | None = None,
+              notes: Callable[[str, str], None] | None = None,
+              cache_dir: str | Path | None = None) -> list[BatchItem]:
+    """Reduce each spec in turn; a failing spec is recorded and does not stop the others.
+
+    ``progress(name, stage, seconds)`` and ``notes(name, text)`` are as for
+    :func:`reduce`, with the spec name first.  Bad input (any ``SuperelementError``) is
+    status "bad input"; any other exception is status "failed".  Under ``mpiexec`` an
+    error raised on some ranks only cannot be recovered from; the reduction's own checks
+    are collective.
+    """
+    items = []
+    for spec in specs:
+        name = Path(spec).stem
+        start = time.perf_counter()
+        status, message, result = "ok", "", None
+        try:
+            result = reduce(
+                spec, comm=comm, cache_dir=cache_dir,
+                progress=None if progress is None else _named(progress, name),
+                notes=None if notes is None else _named(notes, name))
+        except SuperelementError as exc:
+            status, message = "bad input", str(exc)
+        except Exception as exc:  # a batch goes on after any failure
+            status, message = "failed", f"{type(exc).__name__}: {exc}"
+        items.append(BatchItem(name, str(spec), status, message,
+                               time.perf_counter() - start, result))
+    return items
+
+
+def _named(callback, name: str):
+    return lambda *args: callback(name, *args)
+
+
+def exit_status(items: Sequence[BatchItem]) -> int:
+    """0 if every spec succeeded, 2 if only bad input failed, 1 if anything else failed."""
+    if any(i.status == "failed" for i in items):
+        return 1
+    return 2 if any(i.status != "ok" for i in items) else 0
+
+
+def read_batch_list(path: str | Path) -> list[Path]:
+    """Spec paths from a list file: one per line, ``#`` comments, relative to the file."""
+    path = Path(path)
+    lines = (line.split("#", 1)[0].strip() for line in path.read_text().splitlines())
+    return [(path.parent / line).resolve() for line in lines if line]
+
+
+def summary_table(items: Sequence[BatchItem], n_frequencies: int = 4) -> str:
+    """A plain-text table: name, DOFs, time, the first normal-mode frequencies, status."""
+    n = min(n_frequencies, max((len(i.result.frequencies_hz) for i in items if i.result),
+                               default=0))
+    head = ["name", "DOFs", "time [s]"] + [f"f{k + 1} [Hz]" for k in range(n)] + ["status"]
+    rows = [head]
+    for i in items:
+        r = i.result
+        freqs = [] if r is None else [f"{f:.5g}" for f in r.frequencies_hz[:n]]
+        freqs += ["-"] * (n - len(freqs))
+        status = i.status if not i.message else f"{i.status}: {i.message}"
+        if r is not None and r.mesh_cached:
+            status += " (mesh cached)"
+        rows.append([i.name, "-" if r is None else str(r.n_dofs), f"{i.seconds:.1f}",
+                     *freqs, status])
+    widths = [max(len(row[k]) for row in rows) for k in range(len(head) - 1)]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(row[:-1], widths, strict=True))
+                     + "  " + row[-1] for row in rows)
