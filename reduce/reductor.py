@@ -23,6 +23,7 @@ from reduce import checks, linalg, output, solvers
 from reduce.errors import LinearDependenceError, ReduceError, SpecError
 from reduce.mesh import ComponentMesh, cell_type_name, generate_mesh, read_mesh
 from reduce.modes.constraint import constraint_modes
+from reduce.modes.deformable import PrescribedTrace, prescribed_modes
 from reduce.modes.normal import normal_modes
 from reduce.modes.warping import interface_trace, warping_modes
 from reduce.problem import Problem, build_problem
@@ -110,7 +111,8 @@ def _as_spec(spec: Spec | dict | str | Path) -> Spec:
 
 def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | None = None,
                      comm: MPI.Comm = MPI.COMM_WORLD, progress: Progress | None = None,
-                     write: bool = True, keep_basis: bool = False) -> Reduction:
+                     write: bool = True, keep_basis: bool = False,
+                     prescribed: tuple[PrescribedTrace, ...] = ()) -> Reduction:
     """Reduce a solid component to a two-node superelement (collective).
 
     Args:
@@ -121,6 +123,9 @@ def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | No
         write: write ``spec.output.file`` (and the mode shapes if asked for).
         keep_basis: keep the owned rows of [V W] and the local-frame coordinates of
             their nodes in the result (for post-processing and tests).
+        prescribed: deformable-interface modes from given interface fields (Sect. 4.2,
+            steps 4-5; :func:`reduce.modes.deformable.prescribed_modes`), placed after the
+            warping mode of the same side.
     """
     spec = _as_spec(spec)
     stages = _Stages(comm if mesh is None else mesh.mesh.comm, progress)
@@ -131,7 +136,7 @@ def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | No
     problem = build_problem(mesh, spec)
     stages.done("assembly")
     try:
-        return _reduce(problem, spec, stages, write, keep_basis)
+        return _reduce(problem, spec, stages, write, keep_basis, tuple(prescribed))
     finally:
         problem.destroy()
 
@@ -151,13 +156,13 @@ def _load_mesh(spec: Spec, comm: MPI.Comm) -> ComponentMesh:
 
 
 def _reduce(problem: Problem, spec: Spec, stages: _Stages, write: bool,
-            keep_basis: bool) -> Reduction:
+            keep_basis: bool, prescribed: tuple[PrescribedTrace, ...] = ()) -> Reduction:
     count0 = solvers.factorization_count()
     ksp = solvers.make_cholesky_ksp(problem.K_clamped, blr=spec.solver.blr,
                                     blr_tolerance=spec.solver.blr_tolerance)
     stages.done("factorization")
     try:
-        basis, names, kinds, extra = _modes(problem, spec, ksp, stages)
+        basis, names, kinds, extra = _modes(problem, spec, ksp, stages, prescribed)
     finally:
         ksp.destroy()
     factorizations = problem.comm.allreduce(solvers.factorization_count() - count0,
@@ -187,7 +192,8 @@ def _owned_points(problem: Problem) -> np.ndarray:
     return problem.V.tabulate_dof_coordinates()[: problem.V.dofmap.index_map.size_local]
 
 
-def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages):
+def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages,
+           prescribed: tuple[PrescribedTrace, ...] = ()):
     """Constraint, warping and normal modes: basis block, names, kinds, extra info."""
     V = constraint_modes(problem, ksp)
     stages.done("constraint_modes")
@@ -197,16 +203,20 @@ def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages):
     results = warping_modes(problem, ksp, V, sides, rtol=spec.solver.warping_rtol,
                             max_it=spec.solver.warping_max_it,
                             coarse_degree=spec.solver.warping_coarse_degree)
+    found = []
     for w in results:
         name = f"warping_{w.side}"
-        columns.append(w.mode[:, None])
-        names.append(name)
-        kinds.append(f"deformable_{w.side}")
-        traces[name] = interface_trace(problem, w.side, w.mode,
-                                       spec.interfaces[w.side].identifier)
+        found.append((w.side, name, w.mode, spec.interfaces[w.side].identifier))
         warping_info[name] = {"cg_iterations": w.iterations, "solves_all_sides": w.solves,
                               "relative_residual": w.residual}
-    if warping_info:
+    found += [(t.side, t.name, mode, t.identifier)
+              for t, mode in prescribed_modes(problem, ksp, prescribed)]
+    for side, name, mode, identifier in sorted(found, key=lambda f: f[0]):  # stable: p, q
+        columns.append(mode[:, None])
+        names.append(name)
+        kinds.append(f"deformable_{side}")
+        traces[name] = interface_trace(problem, side, mode, identifier)
+    if found:
         stages.done("warping_modes")
     freqs = np.zeros(0)
     mass_error = 0.0

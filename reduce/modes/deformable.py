@@ -10,6 +10,9 @@ share the coordinate (Sect. 4.1).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
+
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -20,6 +23,28 @@ from reduce.errors import InterfaceError
 from reduce.modes.constraint import solve_dirichlet
 from reduce.operators import rigid_body_modes
 from reduce.problem import Problem
+
+
+@dataclass(frozen=True)
+class PrescribedTrace:
+    """An interface field to prescribe on one interface of a section (Sect. 4.2, steps 4-5).
+
+    Given in the global frame, so one field serves every section that shares the interface
+    whatever its local frame; a unit coordinate η̄ = 1 imposes exactly these displacements.
+
+    Attributes:
+        name: name of the coordinate η̄ (the same in every section sharing it).
+        side: "p" or "q": the interface of the section it is prescribed on.
+        points: (k, 3) interface node positions, global frame [m].
+        displacements: (k, 3) displacements at those nodes, global components [m].
+        identifier: identifier stored with the trace (equal for the sections sharing it).
+    """
+
+    name: str
+    side: str
+    points: np.ndarray
+    displacements: np.ndarray
+    identifier: str
 
 
 def remove_rigid_motion(points: np.ndarray, displacements: np.ndarray) -> np.ndarray:
@@ -63,3 +88,18 @@ def prescribed_interface_mode(problem: Problem, ksp: PETSc.KSP, side: str, point
     values[d.dofs, 0] = np.asarray(displacements, float)[idx].ravel()
     return solve_dirichlet(problem, ksp, values)[:, 0]
 
+
+
+def prescribed_modes(problem: Problem, ksp: PETSc.KSP,
+                     traces: Sequence[PrescribedTrace]) -> list[tuple[PrescribedTrace, np.ndarray]]:
+    """Steps 4-5 of Sect. 4.2 for global-frame traces: each trace and its mode (block column).
+
+    The positions and displacements are moved into the local frame of ``problem``
+    (x̄ = R0ᵀ(x − r_p), relative to the boundary node of the side; ū = R0ᵀu).
+    """
+    out = []
+    for t in traces:
+        rel = (np.asarray(t.points) - problem.r_p) @ problem.R0 - problem.interfaces[t.side].node
+        disp = np.asarray(t.displacements) @ problem.R0
+        out.append((t, prescribed_interface_mode(problem, ksp, t.side, rel, disp)))
+    return out
