@@ -229,10 +229,15 @@ class Assembly:
                      if entry.kinds[i] is StrainKind.PRESCRIBED]
         return np.array(rows, int)
 
-    def static_system(self, q: np.ndarray, mu: np.ndarray, loads: LoadState) -> StaticSystem:
-        """Residual ∇P + Cᵀμ, its tangent, c and C = ∂c/∂q (full size)."""
+    def static_system(self, q: np.ndarray, mu: np.ndarray, loads: LoadState,
+                      load_tangent: bool = True) -> StaticSystem:
+        """Residual ∇P + Cᵀμ, its tangent, c and C = ∂c/∂q (full size).
+
+        With ``load_tangent=False`` the tangent omits −∂f/∂q (gravity by differences,
+        nodal moments), which a caller may evaluate less often.
+        """
         r = -self.external_force(q, loads)
-        K = -self.external_tangent(q, loads)
+        K = -self.external_tangent(q, loads) if load_tangent else np.zeros((self.n_q, self.n_q))
         C = np.zeros((self.n_c, self.n_q))
         stresses = self.element_stresses(q, mu, loads)
         for e, entry in enumerate(self.model.elements):

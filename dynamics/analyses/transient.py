@@ -241,13 +241,14 @@ class _Integrator:
         gp = gamma / (h * beta)
         res_norm, converged, it = np.inf, False, 0
         for it in range(1, self.s.max_iterations + 1):
-            sys = asm.static_system(q, mu, loads)
+            sys = asm.static_system(q, mu, loads, load_tangent=False)
             self.counters["n_residual"] += 1
             M = asm.mass(q)
             r = (M @ acc + asm.velocity_forces(q, v) + sys.residual)[f]
-            if it == 1:  # gyroscopic part of the iteration matrix: once per step
+            if it == 1:  # finite-difference parts of the iteration matrix: once per step
                 Ct = asm.velocity_tangent(q, v)[np.ix_(f, f)]
-            St = bp * M[np.ix_(f, f)] + gp * Ct + sys.tangent[np.ix_(f, f)]
+                Kf = -asm.external_tangent(q, loads)[np.ix_(f, f)]
+            St = bp * M[np.ix_(f, f)] + gp * Ct + sys.tangent[np.ix_(f, f)] + Kf
             self.counters["n_factor"] += 1
             scale = beta * h * h
             dq, dnu = _kkt_solve(scale * St, sys.jacobian[:, f], scale * r, sys.constraints)

@@ -117,3 +117,30 @@ def test_spin_up_of_flexible_beam_is_stable():
     deflection = np.linalg.norm(r.q[:, 7:10] - rigid, axis=1)
     assert 0.3 * delta < deflection.max() < 3.0 * delta
     assert r.constraint_violation.max() < 1e-10
+
+
+def test_start_from_gravity_equilibrium_stays_at_rest():
+    """The Sect. 5.1 flexure with its L-link and mass, sagging under gravity: starting from the
+    static equilibrium (multipliers included) the motion stays at rest, while from the
+    undeformed state it falls towards the equilibrium (cf. Fig. 16)."""
+    import dataclasses
+
+    from flexure_models import flexure_model
+
+    from dynamics.analyses.static import solve_static
+    from dynamics.assembly import LoadState
+
+    model, _ = flexure_model("beam", n=2)
+    model = dataclasses.replace(model, gravity=np.array([0.0, 0.0, -9.81]))
+    asm = Assembly(model)
+    static = solve_static(asm, 2, load_path=LoadState.at_time(model, 0.0).scaled)
+    assert static.success
+    z_eq = static.final_q[7 * 3 + 2]           # node "7" (the mass) is node index 3
+    settings = TransientSettings(h0=1e-4, rtol=1e-4, atol=1e-7)
+    rest = solve_transient(asm, 0.01, q0=static.final_q, mu0=static.final_mu,
+                           settings=settings)
+    assert rest.success
+    assert np.abs(rest.q[:, 7 * 3 + 2] - z_eq).max() < 1e-6 * abs(z_eq)
+    released = solve_transient(asm, 0.005, settings=settings)
+    z = released.q[:, 7 * 3 + 2]
+    assert np.all(np.diff(z) < 0) and z[-1] < 0.05 * z_eq   # falling under gravity from rest
