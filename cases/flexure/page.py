@@ -149,6 +149,21 @@ def select_modes(curve: Curves, modes: tuple[int, ...]) -> Curves:
                   curve.n_dof)
 
 
+def _against_refined_fe(curves: dict[str, Curves], rows: list[Refinement]) -> list[str]:
+    """SE-CW (base quarter) against the refined FE model at the refinement loads."""
+    fe = [r for r in rows if r.label == "FE"]
+    if not fe or "SE-CW" not in curves:
+        return []
+    r = fe[0]
+    out = ["SE-CW (base quarter mesh) against the refined FE mesh " + r.refined_mesh + ":", "",
+           "| M [N m] | " + " | ".join(f"mode {k + 1}" for k in range(N_COMPARED)) + " |",
+           "|---|" + "---|" * N_COMPARED]
+    for i, m in enumerate(r.moments):
+        rel = curves["SE-CW"].at(m)[:N_COMPARED] / r.refined[i] - 1
+        out.append(f"| {m + 0.0:+.2f} | " + " | ".join(f"{100 * v:+.2f} %" for v in rel) + " |")
+    return [*out, ""]
+
+
 def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
            refinements: list[Refinement], shapes: dict, seconds: dict[str, float]) -> str:
     """The whole page (Markdown); ``shapes`` are the Fig. 11 mode shapes (may be empty)."""
@@ -174,8 +189,11 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
         twist.setdefault("twist_neg", "n/a")
         parts += ["## Fig. 11: the fourth mode", "", "![Fig. 11](flexure/fig11.png)", "",
                   page_text.FIG11.format(**twist), ""]
-    parts += ["## Mesh refinement", "", page_text.REFINEMENT, "",
-              *_refinement_table(refinements), "",
+    ref = _Numbers({f"ref_{r.label}": f"{100 * np.abs(r.change).max():.2f} %"
+                    for r in refinements})
+    ref.update({f"refmesh_{r.label}": f"{r.mesh} → {r.refined_mesh}" for r in refinements})
+    parts += ["## Mesh refinement", "", page_text.REFINEMENT.format_map(ref), "",
+              *_refinement_table(refinements), "", *_against_refined_fe(curves, refinements),
               "## Run time", "",
               "Wall time of the invocation that wrote this page, 2 shared cores (with "
               "`--reuse`, stored superelement files and FE steps are read back, not "

@@ -21,17 +21,20 @@ equilibrium, with stress stiffening, for four models:
 
 Everything on this page is written by `python -m cases flexure` (`cases/flexure/run.py`).
 The tables and the numbers inside the text come from that run; the text around them was
-written for the committed run."""
+written for the committed run.
+"""
 
 DATA = """The paper's Fig. 9 values are not in its text. h, t and the material are
 reconstructed (docs/meshes.md): t is the thickness for which beam theory gives ϕ = M l/(E I)
 = 40° at 0.4 N m ({phi_beam}° here). The NLB beams indeed reach ϕ = {phi_NLB}°. The solid
 and the superelements reach only {phi_FE}° (FE) and {phi_SE-CW}° (SE-CW), because a 40 mm
-wide, 0.32 mm thick sheet bends as a plate. Its anticlastic curvature is suppressed except
-in edge zones about √(R t) ≈ 4 mm wide, which makes it stiffer than a beam by up to
-1/(1 − ν²) = 1.10. We kept t = 0.32 mm, as the task prescribes, rather than tune it to 40°
-in the solid. So our FE and SE curves span ±{phi_FE}° and NLB spans ±{phi_NLB}°. The
-paper's "ϕ = ±40°" is the beam-theory value."""
+wide, 0.32 mm thick sheet bends as a plate, which makes it stiffer than a beam by up to
+1/(1 − ν²) = 1.10. In the solid its anticlastic curvature is suppressed, except in edge
+zones about √(R t) ≈ 4 mm wide, once the deflection is large. In the superelements the
+rigid interfaces, every 10 mm, suppress it already in the linear range. We kept
+t = 0.32 mm, as the task prescribes, rather than tune it to 40° in the solid. So our FE
+and SE curves span ±{phi_FE}° and NLB spans ±{phi_NLB}°. The paper's "ϕ = ±40°" is the
+beam-theory value."""
 
 MODELS = """## Models
 
@@ -146,14 +149,29 @@ mid-surface (grey: the equilibrium). Right: its displacement normal to the sheet
 - These files are not committed, because of their size."""
 
 REFINEMENT = """The meshes are refined once, uniformly in-plane (element edge halved), and the
-frequencies at M = 0 and ±0.4 N m are recomputed:
-- SE-C and SE-CW: the quarter is reduced again from the finer mesh.
-- FE: the solid is refined the same way.
+frequencies at M = 0 and ±0.4 N m are recomputed. For the superelements the quarter is
+reduced again from the finer mesh; the FE solid is refined the same way.
+
+The largest change of f1…f4 over these loads:
+
+| model | meshes | largest change |
+|---|---|---|
+| SE-C | {refmesh_SE-C} | {ref_SE-C} |
+| SE-CW | {refmesh_SE-CW} | {ref_SE-CW} |
+| FE | {refmesh_FE} | {ref_FE} |
+
+Our bar was < 0.5 %. Where a number above exceeds it, the bar is not met on that mesh; the
+tables give the refined values, so the remaining uncertainty can be read off.
+- Every refinement lowers the frequencies: all meshes are stiff.
+- In the torsion modes 2 and 4, refining the FE mesh moves it toward SE-CW, so the SE-CW
+  deviation to the refined FE model (last table) is the better estimate of the modelling
+  difference.
 
 Through the thickness every mesh has two quadratic elements. They represent the linear
-bending strain exactly, and four elements change the FE frequencies by < 0.01 % (see
-above). The 8 × 2 × 8 FE mesh used by the CI test is much too stiff under load. Its ϕ at
-0.4 N m is 5 % short, which is why the test asserts only ϕ = 0 within 2 %."""
+bending strain exactly, and four elements change the FE frequencies by < 0.01 % (16 × 4 × 16
+against 16 × 2 × 16 at +0.4 N m, a separate run). The 8 × 2 × 8 FE mesh of the CI test is
+much too stiff under load (its ϕ at 0.4 N m is 5 % short), which is why the test checks the
+SE-CW–FE agreement within 2 % only at ϕ = 0."""
 
 HOW_TO = """## Reproduce
 

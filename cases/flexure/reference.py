@@ -101,8 +101,10 @@ def _side(flexure: Flexure, cells, loads: LoadPath, sign: float, n_modes: int, w
     report = lambda rec: _say(progress, f"FE {cells} M = {rec.load.rigid[5]:+.2f} N m: ϕ = "  # noqa: E731
                               f"{np.degrees(rec.q[5]):+.2f}°, {rec.iterations} Newton its, "
                               f"f = {np.round(rec.frequencies[:4], 2)} Hz")
-    records = sweep(model, [Load.moment_z(m) for m in moments], n_modes=n_modes,
-                    directory=folder, progress=report, mode_writer=writer)
+    wanted = min(4, n_modes)  # the pairs of Fig. 10; the rest guard the MAC tracking
+    records = sweep(model, [Load.moment_z(m) for m in moments], n_modes=wanted,
+                    n_guard=n_modes - wanted, directory=folder, progress=report,
+                    mode_writer=writer)
     return (moments, np.array([r.q[5] for r in records]),
             np.array([r.frequencies for r in records])), model.layout.n_w_global
 
@@ -111,6 +113,9 @@ def fe_curves(flexure: Flexure, cells: tuple[int, int, int], loads: LoadPath, wo
               n_modes: int = 6, reuse: bool = True,
               progress: Callable[[str], None] | None = None) -> Curves:
     """Both sweeps of the FE reference on a ``cells`` mesh (along l, through t, along h).
+
+    ``n_modes`` eigenpairs are computed per step (the lowest four plus guard modes for the
+    MAC tracking of :func:`reduce.nonlinear.sweep.sweep`).
 
     Results are stored under ``work/fe_<nx>x<nt>x<nz>_<step>``.  With ``reuse`` a stored
     sweep with the same loads is read back (a partial one resumes after its last step);
