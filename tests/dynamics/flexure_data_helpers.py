@@ -27,7 +27,7 @@ def cantilever_moment(n: int, angle: float, length: float = 0.04):
     mech.strain_load(joint[2], 0, angle * EI / length)
     model = mech.build()
     asm = Assembly(model)
-    result = solve_static(asm, max(4, int(np.ceil(np.rad2deg(angle) / 10))))
+    result = solve_static(asm, max(4, int(np.ceil(np.rad2deg(angle) / 20))))
     assert result.success, result.message
     q = result.final_q
     radius = length / angle

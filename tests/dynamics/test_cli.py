@@ -204,3 +204,45 @@ def test_unknown_schema_version_is_reported_by_the_cli(tmp_path):
     assert proc.returncode == 2
     assert "schema version 7.0 is not supported" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_incompatible_shared_interfaces_exit_2(tmp_path, capsys):
+    """Two copies of a segment whose q-side warping trace differs from its p-side trace."""
+    import dataclasses
+
+    from flexure_models import flexure_data, warping_trace
+
+    data = flexure_data(2, warping=True)
+    data = dataclasses.replace(data, traces={"w_p": warping_trace("p", "a"),
+                                             "w_q": warping_trace("q", "b", scale=3e-3)})
+    write(tmp_path / "seg.h5", data)
+    text = """
+    [superelements.seg]
+    file = "seg.h5"
+
+    [[nodes]]
+    name = "1"
+    position_m = [0, 0, 0]
+    fix = "all"
+
+    [[nodes]]
+    name = "5"
+    position_m = [0.04, 0, 0]
+
+    [[elements]]
+    type = "superelement"
+    name = "flexure"
+    nodes = ["1", "5"]
+    superelement = "seg"
+    count = 2
+    suppress_end_interfaces = true
+
+    [analysis]
+    type = "eigen"
+    """
+    assert main([str(_write(tmp_path, text))]) == 2
+    err = capsys.readouterr().err
+    assert "incompatible deformable-interface modes" in err and "separate by up to" in err
+    # sharing switched off: the model is valid (two independent warping coordinates each)
+    assert main([str(_write(tmp_path, text.replace("count = 2", "count = 2\n    "
+                                                   "share_interfaces = false")))]) == 0

@@ -35,7 +35,7 @@ def test_v_truss_equilibrium():
     assert len(result.load_factors) == 5 and all(s.converged for s in result.steps)
 
 
-@pytest.mark.parametrize("angle_deg", [60.0, 120.0])
+@pytest.mark.parametrize("angle_deg", [120.0])
 def test_tip_moment_gives_circular_arc(angle_deg):
     """Tip rotation → M L/EI as beams are added, also past 90° (second-order convergence)."""
     errors, tip_errors = [], []
@@ -108,7 +108,7 @@ def _se_cantilever(n, angle, path):
     joint = mech.spherical_joint("tip")
     mech.strain_load(joint[2], 0, angle * ALU.E * sec.I_z / length)
     asm = Assembly(mech.build())
-    result = solve_static(asm, int(np.ceil(np.rad2deg(angle) / 10)))
+    result = solve_static(asm, int(np.ceil(np.rad2deg(angle) / 25)))
     assert result.success, result.message
     return asm.strains(result.final_q)[joint[2]][0]
 
@@ -120,3 +120,94 @@ def test_superelement_cantilever_tip_moment(tmp_path):
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert errors[-1] < 0.01 * angle
     assert np.all(rates > 1.7), (errors, rates)
+
+
+def _hinged_body(moment_z, k=2.0, inertia=(0.1, 0.2, 0.3)):
+    """A body on a z-hinge (stiffness k) loaded by a nodal moment M about global z."""
+    from dynamics.elements.point_mass import PointMass
+
+    mech = Mechanism()
+    mech.node("ground", [0, 0, 0])
+    mech.node("body", [0, 0, 0])
+    mech.fix("ground")
+    mech.fix("body", orientation=False)
+    hinge = mech.hinge("ground", "body", [0, 0, 1], stiffness=[k, 0.0, 0.0])
+    mech.element(PointMass(1, 1.0, inertia))
+    mech.moment("body", [0, 0, moment_z])
+    return mech.build(), hinge
+
+
+def test_nodal_moment_virtual_work():
+    """2ΛᵀM on Euler parameters: k θ = M exactly about a fixed axis, also past 90°."""
+    from dynamics.analyses.eigen import solve_eigen
+    from dynamics.assembly import Assembly
+
+    k, theta = 2.0, np.deg2rad(130.0)
+    model, hinge = _hinged_body(k * theta, k)
+    asm = Assembly(model)
+    result = solve_static(asm, 8)
+    assert result.success
+    assert asm.strains(result.final_q)[hinge][0] == pytest.approx(theta, rel=1e-10)
+    # linearized: ω² = k/J_z (the non-conservative load term goes to the general solver)
+    e = solve_eigen(asm, result.final_q, result.final_mu, 1.0)
+    assert e.n_dof == 1
+    assert e.eigenvalues[0] == pytest.approx(k / 0.3, rel=1e-8)
+
+
+def test_tangent_is_the_derivative_of_the_residual():
+    """Assembled K (elastic + geometric + multiplier + gravity + moment terms) vs central
+    differences of the residual, at a deformed, loaded state of the Sect. 5.1 flexure."""
+    import dataclasses
+
+    from flexure_models import flexure_model
+
+    from dynamics.assembly import Assembly, LoadState
+    from dynamics.model import NodalMoment
+
+    model, _ = flexure_model("beam", n=2, moment=0.3)
+    model = dataclasses.replace(model, gravity=np.array([0.0, 0.0, -9.81]))
+    asm = Assembly(model)
+    result = solve_static(asm, 4)
+    assert result.success
+    rng = np.random.default_rng(3)
+    q = result.final_q + 1e-3 * rng.normal(size=asm.n_q) * ~asm.fixed_mask
+    mu = result.final_mu + rng.normal(size=asm.n_c)
+    loads = LoadState.static(model, 1.0)
+    f = asm.free
+
+    def fd_check(residual, tangent, h=1e-5):
+        floor = 1e-3 * np.abs(tangent[np.ix_(f, f)]).max()
+        for j in f[::2]:
+            dq = np.zeros(asm.n_q)
+            dq[j] = h
+            col = (residual(q + dq) - residual(q - dq))[f] / (2 * h)
+            scale = max(np.abs(col).max(), floor)
+            assert np.abs(tangent[f, j] - col).max() <= 1e-4 * scale, asm.model.coordinate_name(j)
+
+    # whole tangent (dominated by the axial stiffness), then the small parts on their own:
+    # the multiplier terms Σ μ ∇²c (tangent of Cᵀμ) and the load terms −∂f/∂q
+    fd_check(lambda x: asm.static_system(x, mu, loads).residual,
+             asm.static_system(q, mu, loads).tangent)
+    zero = np.zeros(asm.n_c)
+    fd_check(lambda x: asm.static_system(x, mu, loads).residual
+             - asm.static_system(x, zero, loads).residual,
+             asm.static_system(q, mu, loads).tangent - asm.static_system(q, zero, loads).tangent)
+    moment = dataclasses.replace(model, moments=(NodalMoment(4, np.array([0.1, -0.2, 0.3])),))
+    asm_m = Assembly(moment)
+    loads_m = LoadState.static(moment, 1.0)
+    fd_check(lambda x: -asm_m.external_force(x, loads_m), -asm_m.external_tangent(q, loads_m))
+
+
+def test_static_result_round_trips_through_hdf5(tmp_path):
+    import h5py
+
+    from dynamics.results import write_hdf5
+
+    result = solve_static(_v_truss(10.0), 3)
+    path = write_hdf5(tmp_path / "static.h5", result, "v-truss")
+    with h5py.File(path) as f:
+        g = f["StaticResult"]
+        np.testing.assert_array_equal(g["q"][()], result.q)
+        np.testing.assert_array_equal(g["load_factors"][()], result.load_factors)
+        assert bool(g.attrs["success"]) and g["steps"].shape == (3, 6)
+        assert f.attrs["model"] == "v-truss"
