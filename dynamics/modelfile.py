@@ -66,7 +66,9 @@ class AnalysisSettings:
     Attributes:
         type: "static", "eigen" (about the static equilibrium if loads act, else the
             initial state), "sweep" (eigen at every load step) or "transient".
-        load_steps: static load increments.
+        load_steps: static load increments from 0 to 1.
+        load_factors: explicit load factors in path order instead (e.g. 0.1 … 1 and then
+            −0.1 … −1 for a ± sweep: the path passes back through 0).
         n_modes: modes reported.
         sweep_strain: (element name, strain index) whose value is the sweep abscissa
             (e.g. a hinge angle); reported in degrees for hinges.
@@ -78,6 +80,7 @@ class AnalysisSettings:
 
     type: str = "static"
     load_steps: int = 10
+    load_factors: tuple[float, ...] = ()
     n_modes: int = 6
     sweep_strain: tuple[str, int] | None = None
     t_end_s: float = 0.1
@@ -87,6 +90,11 @@ class AnalysisSettings:
     rho_inf: float = 0.8
     start_from_equilibrium: bool = False
     output: str = ""
+
+    @property
+    def load_path(self) -> int | tuple[float, ...]:
+        """What the static solvers take: the explicit factors, or the number of steps."""
+        return self.load_factors or self.load_steps
 
 
 @dataclass(frozen=True)
@@ -376,8 +384,13 @@ def _analysis(t: _Table, names: dict) -> AnalysisSettings:
             raise ModelError(f"[analysis]: sweep_strain must be [element name, strain index] "
                              f"of an existing element, got {sweep!r}")
         sweep = (str(sweep[0]), int(sweep[1]))
+    factors = t.get("load_factors", [])
+    if not isinstance(factors, list) or not all(
+            isinstance(x, int | float) and not isinstance(x, bool) for x in factors):
+        raise ModelError(f"[analysis]: load_factors must be a list of numbers, got {factors!r}")
     out = AnalysisSettings(
-        type=kind, load_steps=int(t.number("load_steps", 10)), n_modes=int(t.number("n_modes", 6)),
+        type=kind, load_steps=int(t.number("load_steps", 10)),
+        load_factors=tuple(float(x) for x in factors), n_modes=int(t.number("n_modes", 6)),
         sweep_strain=sweep, t_end_s=t.number("t_end_s", 0.1), h0_s=t.number("h0_s", 1e-4),
         rtol=t.number("rtol", 1e-5), atol=t.number("atol", 1e-9),
         rho_inf=t.number("rho_inf", 0.8),

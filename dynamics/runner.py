@@ -72,7 +72,7 @@ def run(mf: ModelFile, output_dir: Path | None = None, plots: bool = True,
 
 
 def _static(mf, asm, progress) -> RunOutcome:
-    res = solve_static(asm, mf.analysis.load_steps, progress=progress)
+    res = solve_static(asm, mf.analysis.load_path, progress=progress)
     lines = [str(s) for s in res.steps]
     return RunOutcome(res.success, res.message, res, summary=tuple(lines))
 
@@ -82,7 +82,7 @@ def _eigen(mf, asm, progress) -> RunOutcome:
     loaded = mf.model.forces or mf.model.moments or mf.model.strain_loads or \
         np.any(mf.model.gravity)
     if loaded:
-        st = solve_static(asm, mf.analysis.load_steps, progress=progress)
+        st = solve_static(asm, mf.analysis.load_path, progress=progress)
         if not st.success:
             return RunOutcome(False, st.message, st)
         q, mu, s = st.final_q, st.final_mu, 1.0
@@ -96,7 +96,7 @@ def _eigen(mf, asm, progress) -> RunOutcome:
 def _sweep(mf, asm, progress) -> RunOutcome:
     reader = _strain_reader(mf, asm)
     name, fun = reader if reader else ("load factor [-]", None)
-    res = eigen_sweep(asm, mf.analysis.load_steps, mf.analysis.n_modes, fun, name)
+    res = eigen_sweep(asm, mf.analysis.load_path, mf.analysis.n_modes, fun, name)
     lines = [f"{x:10.4g}: " + " ".join(f"{f:9.4g}" for f in row)
              for x, row in zip(res.parameter, res.frequencies(mf.analysis.n_modes), strict=True)]
     return RunOutcome(True, f"{len(res.eigen)} equilibria", res, summary=tuple(lines))

@@ -136,13 +136,15 @@ output = "flexure"
 
 
 def test_sweep_writes_csv_and_png(tmp_path):
-    path = _write(tmp_path, FLEXURE_SWEEP)
+    path = _write(tmp_path, FLEXURE_SWEEP.replace("load_steps = 4",
+                                                  "load_factors = [-0.5, -1, 0.5, 1]"))
     assert main([str(path), "-q"]) == 0
     data = np.genfromtxt(tmp_path / "flexure.csv", delimiter=",", names=True)
     EI = 210e9 * 0.04 * 0.32e-3**3 / 12
     # four beams: close to the exact arc M L / EI (second-order error ~ 1 %)
-    assert data["jointz_strain_0_deg"][-1] == pytest.approx(np.rad2deg(0.2 * 0.04 / EI),
-                                                            rel=0.02)
+    phi = data["jointz_strain_0_deg"]
+    assert phi[-1] == pytest.approx(np.rad2deg(0.2 * 0.04 / EI), rel=0.02)
+    assert phi[1] == pytest.approx(-phi[-1], rel=1e-3)     # ± symmetric in bending angle
     assert np.all(np.diff(data["f1_Hz"]) != 0)
     png = (tmp_path / "flexure.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,6 +1,7 @@
 """Time integration: exact pendulum period, conservation laws, constraint drift, spin-up."""
 
 import numpy as np
+import pytest
 from flexure_data_helpers import ALU
 from scipy.special import ellipk
 from toy_elements import RigidBody, Truss, lambda_bar
@@ -68,12 +69,21 @@ def test_free_rigid_body_conserves_energy_and_angular_momentum():
     assert np.abs(w_body[:, 0]).max() > 1.0
 
 
-def test_spinning_flexible_beam_conserves_energy_and_momentum():
-    """A free two-beam bar spinning at 10 rad/s and vibrating: E and L conserved."""
+@pytest.mark.parametrize("kind", ["beam", "superelement"])
+def test_spinning_flexible_bar_conserves_energy_and_momentum(kind):
+    """A free bar of two beams or two beam-theory superelements, spinning at 10 rad/s and
+    vibrating: energy, linear and angular momentum conserved."""
+    from beam_superelement import beam_superelement
+
     mech = Mechanism()
     mech.node("a", [0, 0, 0])
     mech.node("b", [0.5, 0, 0])
-    mech.beam("a", "b", ALU, circle(0.01), n=2)
+    sec = circle(0.01)
+    if kind == "beam":
+        mech.beam("a", "b", ALU, sec, n=2)
+    else:
+        mech.superelement("a", "b", beam_superelement(0.25, ALU.E, ALU.G, ALU.rho, sec.A,
+                                                      sec.I_y, sec.I_z, sec.J), n=2)
     asm = Assembly(mech.build())
     v0 = 10.0 * rigid_motion_generators(asm, asm.q0)[5]
     v0[7:10] += [0.0, 0.5, 0.3]     # kick the middle node: bending vibration ~180 Hz
