@@ -23,6 +23,7 @@ from flexure_models import flexure_model
 from dynamics.analyses.eigen import eigen_sweep
 from dynamics.analyses.transient import TransientSettings, solve_transient
 from dynamics.assembly import Assembly
+from dynamics.model import CosinePulse
 from dynamics.plotting import plot_sweep, plot_time_history
 
 
@@ -62,6 +63,28 @@ def transient(out: Path):
           f"max |c| = {r.constraint_violation.max():.1e}, z range [{z.min():.3e}, {z.max():.3e}] m")
 
 
+def actuated(out: Path, t_end: float = 0.15):
+    """Eq. (40) actuation M(t) = M_max/2 (1 − cos 2πt/T), T = 0.1 s, M_max = 0.5 N·m on the
+    z-hinge of the Sect. 5.1 flexure (beams), with gravity along −z (cf. Sect. 5.3)."""
+    model, hinge = flexure_model("beam", moment=0.5)
+    pulse = CosinePulse(0.1)
+    model = dataclasses.replace(
+        model, gravity=np.array([0.0, 0.0, -9.81]),
+        strain_loads=tuple(dataclasses.replace(s, time_function=pulse)
+                           for s in model.strain_loads))
+    asm = Assembly(model)
+    t0 = time.perf_counter()
+    r = solve_transient(asm, t_end, settings=TransientSettings(h0=1e-4, rtol=1e-4, atol=1e-7))
+    wall = time.perf_counter() - t0
+    phi = np.rad2deg([asm.strains(q)[hinge][0] for q in r.q])
+    moment = 0.5 * np.array([pulse.value(t) for t in r.t])
+    plot_time_history(r.t, {"M [N m]": moment, "ϕ [deg]": phi,
+                            "z of mass node [m]": r.q[:, 7 * 3 + 2]},
+                      out / "transient_eq40.png", "Eq. (40) actuation of the flexure")
+    print(f"Eq. 40: {r.message}, {wall:.1f} s wall, {r.counters}, ϕ max {phi.max():.1f}°, "
+          f"max |c| = {r.constraint_violation.max():.1e}")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser()
     p.add_argument("--steps", type=int, default=20)
@@ -73,6 +96,7 @@ def main(argv=None):
         sweep(kind, a.steps, a.out)
     if not a.skip_transient:
         transient(a.out)
+        actuated(a.out)
 
 
 if __name__ == "__main__":

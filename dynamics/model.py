@@ -310,7 +310,7 @@ def _check_nodes(model: Model) -> None:
 
 
 def _check_elements(model: Model) -> None:
-    for e, entry in enumerate(model.elements):
+    for entry in model.elements:
         el = entry.element
         where = f"element {entry.name!r}"
         dangling = [n for n in el.nodes if not 0 <= n < model.n_nodes]
@@ -332,7 +332,6 @@ def _check_elements(model: Model) -> None:
         if pres != set(entry.prescribed):
             raise ModelError(f"{where}: prescribed strains {sorted(pres)} but time "
                              f"functions for {sorted(entry.prescribed)}")
-        del e
 
 
 def _check_connected(model: Model) -> None:

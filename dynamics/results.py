@@ -16,6 +16,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from dynamics.exceptions import ConvergenceError
+
 RESULTS_FORMAT = "dynamics-results"
 RESULTS_VERSION = "1.0"
 
@@ -74,12 +76,18 @@ class StaticResult:
     @property
     def final_q(self) -> np.ndarray:
         """Coordinates of the last converged equilibrium."""
+        self._require_one()
         return self.q[-1]
 
     @property
     def final_mu(self) -> np.ndarray:
         """Multipliers of the last converged equilibrium."""
+        self._require_one()
         return self.mu[-1]
+
+    def _require_one(self) -> None:
+        if len(self.q) == 0:
+            raise ConvergenceError(f"no converged equilibrium: {self.message}")
 
 
 @dataclass(frozen=True)

@@ -126,8 +126,8 @@ def solve_transient(model: Model | Assembly, t_end: float,
         t_end: end time [s].
         q0: initial coordinates (default: the model's initial state, or an equilibrium).
         v0: initial velocities (default rest), projected onto C v = ṗ(t0).
-        mu0: initial multipliers (e.g. from a static equilibrium); recomputed with
-            the consistent initial acceleration anyway.
+        mu0: accepted for symmetry with a static result; the multipliers are
+            recomputed with the consistent initial acceleration.
         t0: start time [s].
         settings: integrator settings.
         progress: called with a StepReport after every attempted step.
@@ -143,7 +143,7 @@ def _initial_state(asm: Assembly, t0, q0, v0, mu0) -> _State:
     v = np.zeros(asm.n_q) if v0 is None else np.asarray(v0, float).copy()
     v[asm.fixed_mask] = 0.0
     loads = LoadState.at_time(asm.model, t0)
-    mu = np.zeros(asm.n_c) if mu0 is None else np.asarray(mu0, float)
+    del mu0  # recomputed below with the consistent acceleration
     sys = asm.static_system(q, np.zeros(asm.n_c), loads)
     f = asm.free
     C = sys.jacobian[:, f]
@@ -152,7 +152,6 @@ def _initial_state(asm: Assembly, t0, q0, v0, mu0) -> _State:
     if asm.n_c:
         v[f] -= np.linalg.lstsq(C, C @ v[f] - rate, rcond=None)[0]
     acc, mu = consistent_acceleration(asm, q, v, loads)
-    del mu0
     return _State(t0, q, v, acc, acc.copy(), mu)
 
 
@@ -182,7 +181,7 @@ class _Integrator:
         self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0}
 
     def run(self, state: _State, t_end: float, progress) -> TransientResult:
-        s, asm = self.s, self.asm
+        s = self.s
         h = min(s.h0, t_end - state.t, s.h_max)
         hist = [self._record(state)]
         steps = []
@@ -209,7 +208,6 @@ class _Integrator:
         ok = state.t >= t_end * (1 - 1e-14)
         msg = (f"reached t = {state.t:.6g} s in {len(hist) - 1} steps" if ok
                else f"stopped at t = {state.t:.6g} s after {s.max_steps} steps")
-        del asm
         return self._result(ok, msg, hist, steps)
 
     def _record(self, st: _State):
