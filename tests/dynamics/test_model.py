@@ -9,7 +9,7 @@ from dynamics.analyses.eigen import solve_eigen
 from dynamics.api import Mechanism
 from dynamics.assembly import Assembly
 from dynamics.exceptions import ModelError
-from dynamics.model import ElementEntry, Model, Node, StrainKind
+from dynamics.model import CosinePulse, ElementEntry, Model, Node, Ramp, SmoothStep, StrainKind
 
 I4 = np.array([1.0, 0, 0, 0])
 
@@ -99,3 +99,17 @@ def test_cross_hinge_mechanism_has_60_dofs():
     model = mech.build()
     assert model.n_eta == 2 * 5 + 6
     assert solve_eigen(model).n_dof == 60
+
+
+@pytest.mark.parametrize("fun", [CosinePulse(0.1), SmoothStep(0.05), Ramp(0.2)])
+def test_time_function_derivatives(fun):
+    """Rates and accelerations of the time functions agree with central differences."""
+    h = 1e-6
+    for t in np.linspace(0.003, 0.25, 23):
+        assert fun.rate(t) == pytest.approx((fun.value(t + h) - fun.value(t - h)) / (2 * h),
+                                            rel=1e-5, abs=1e-6)
+        assert fun.acceleration(t) == pytest.approx(
+            (fun.rate(t + h) - fun.rate(t - h)) / (2 * h), rel=1e-5, abs=1e-3)
+    if isinstance(fun, CosinePulse):   # Eq. (40): peak M_max at T/2, zero at 0 and T and after
+        assert fun.value(0.05) == pytest.approx(1.0)
+        assert fun.value(0.0) == fun.value(0.1) == fun.value(0.3) == 0.0
