@@ -170,6 +170,7 @@ output = "pulse"
     data = np.genfromtxt(tmp_path / "pulse.csv", delimiter=",", names=True)
     assert data["t_s"][-1] == pytest.approx(0.02)
     assert data["max_c_"].max() < 1e-10
+    assert (tmp_path / "pulse.png").read_bytes()[:4] == b"\x89PNG"
 
 
 @pytest.mark.parametrize(("edit", "message"), [
