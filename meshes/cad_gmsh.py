@@ -7,7 +7,10 @@ once `import_cad` has run (the declared unit is converted exactly once, by OpenC
 from __future__ import annotations
 
 import logging
+import os
 import re
+import sys
+import tempfile
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -193,6 +196,8 @@ def gmsh_session(options: Mapping) -> Iterator[None]:
             _set_option(name, value)
         yield
     finally:
+        if options.get("Geometry.OCCTargetUnit"):
+            _reset_occ_unit()
         for line in gmsh.logger.get():
             level = logging.WARNING if line.startswith(("Warning", "Error")) else logging.DEBUG
             logger.log(level, "gmsh: %s", line)
@@ -204,6 +209,39 @@ def gmsh_session(options: Mapping) -> Iterator[None]:
             gmsh.finalize()
         elif previous:
             gmsh.model.setCurrent(previous)
+
+
+def _reset_occ_unit() -> None:
+    """Put OpenCASCADE's STEP/IGES length unit back to its default, millimetres.
+
+    gmsh hands `Geometry.OCCTargetUnit` to OpenCASCADE (its global "xstep.cascade.unit") on
+    every import and export, but never resets it; after an import in metres, every later STEP
+    export in the same process would take model coordinates as metres (a 100 mm box is written
+    as 100 m). Exporting one point with the unit set to "MM" restores the default.
+    """
+    current = gmsh.model.getCurrent()
+    gmsh.model.add("meshes.cad.unit_reset")
+    gmsh.option.setString("Geometry.OCCTargetUnit", "MM")
+    gmsh.model.occ.addPoint(0.0, 0.0, 0.0)
+    gmsh.model.occ.synchronize()
+    with tempfile.TemporaryDirectory() as folder, _no_stdout():
+        gmsh.write(os.path.join(folder, "reset.step"))
+    gmsh.model.remove()
+    gmsh.model.setCurrent(current)
+
+
+@contextmanager
+def _no_stdout() -> Iterator[None]:
+    """Send the process's stdout to /dev/null (OpenCASCADE's STEP writer prints statistics)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def import_cad(path: Path, heal: bool) -> list[tuple[int, str]]:

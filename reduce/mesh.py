@@ -204,12 +204,18 @@ def mesh_from_cad(spec: Spec, out: Path, cache_dir: Path, comm: MPI.Comm = MPI.C
         MeshError: the CAD file does not exist.
         CadError: the file cannot be meshed as asked (unit, interface selection, ...).
     """
-    from meshes.cad import mesh_cad_cached
+    from meshes.cad import CadError, mesh_cad_cached
 
     path = spec.mesh.cad.file
     if not path.is_file():
         raise MeshError(f"mesh.cad: CAD file {path} does not exist")
-    result = mesh_cad_cached(path, cache_dir=cache_dir, out=out, comm=comm, **cad_options(spec))
+    try:
+        result = mesh_cad_cached(path, cache_dir=cache_dir, out=out, comm=comm,
+                                 **cad_options(spec))
+    except CadError as exc:
+        unit = spec.mesh.length_unit
+        note = "" if unit == "m" else f" (spec lengths are in {unit}; shown here in metres)"
+        raise CadError(f"{path.name}: {exc}{note}") from None
     cmesh = read_mesh(Path(result.msh), comm, 1.0)
     sha = hashlib.sha256(path.read_bytes()).hexdigest() if comm.rank == 0 else None
     cmesh.source.update(cad=str(path), cad_sha256=comm.bcast(sha, root=0),

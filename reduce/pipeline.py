@@ -162,7 +162,7 @@ def describe_cad(cad) -> list[str]:
         lines.append(f"interface {side}: CAD faces {list(r.faces)}, area {r.area:.6g} m^2, "
                      f"centroid ({c}) m, outward normal ({n}), planarity {r.planarity:.2g}, "
                      f"{r.n_facets} mesh facets")
-    how = f"reused from the cache ({cad.msh})" if cad.cached else f"written to {cad.msh}"
+    how = f"reused from the cache, copied to {cad.msh}" if cad.cached else f"written to {cad.msh}"
     lines.append(f"mesh: {cad.n_dofs} DOFs at element size {cad.size:.4g} m, {how}")
     return lines
 

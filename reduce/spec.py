@@ -503,13 +503,28 @@ spec file keys (TOML; lengths in mesh.length_unit, material constants in SI):
     parameters    table of keyword arguments of that build function (default {})
     element       "P2" (default) or "P1"; tetrahedra or hexahedra follow the mesh
     length_unit   "m" (default), "cm", "mm" or "um": unit of the mesh and spec lengths
+    cad           instead of file/script: a CAD part (.step/.stp, .iges/.igs, .brep/.brp),
+                  meshed by meshes.cad (mesh next to the output, cached by content hash)
+    unit          CAD only: the CAD length unit ("m", "cm", "mm", "um", "in", "ft"; STEP and
+                  IGES: must agree with the header, default the header's; BREP: required)
+                  and the unit of every length in the spec (default "m")
+    size          CAD only: element size, or instead:
+    target_dofs   CAD only: wanted number of DOFs (3 x nodes, met to 10 %)
+    refine_near_interfaces  CAD only: size ratio on p and q (0, 1], or
+                  {ratio = 0.5, distance = 10.0} (distance over which the size grows back)
+    cell          CAD only: "tet" (default) or "hex" (solids that are topological hexahedra)
+    cache         CAD only: mesh cache folder (default .reduce-cache next to the output)
   [[material]]    one per volume group; every volume needs one
-    group         volume physical group name or tag (required)
+    group         volume physical group name or tag (required; not with mesh.cad)
+    solid         CAD only: CAD solid index or name, or a list (optional for one material)
     E, nu, rho    Young's modulus [Pa] > 0, Poisson ratio in (-1, 0.5), density [kg/m^3] > 0
   [interface.p], [interface.q]   (both required)
     group         facet physical group name or tag, or instead:
     plane         {point = [x, y, z], normal = [nx, ny, nz], tol = 1e-6}: boundary facets
-                  within tol of the plane
+                  within tol of the plane (CAD: the faces lying in the plane)
+    at, tol       CAD only: the face(s) passing within tol (default 1e-6) of the point at
+    colour        CAD only: faces of CAD colour [r, g, b] (0-255), colour_tol per channel
+    name          CAD only: faces whose CAD name matches a pattern ("*flange*")
     node          boundary node position [x, y, z] (default: the interface centroid)
     warping       true/false (default false): add the warping mode W_d of this side (Eq. 4);
                   needs a planar interface

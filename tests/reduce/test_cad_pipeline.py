@@ -369,3 +369,18 @@ def test_two_ranks_from_step(parts, tmp_path):
     assert rel(two.S_bar, one.S_bar) < 1e-8 and rel(two.M_bar, one.M_bar) < 1e-8
     assert rel(two.normal_frequencies_hz, one.frequencies_hz) < 1e-8
     assert one.mesh_cached  # the serial run found the mesh the parallel one made
+
+
+def test_a_step_export_after_a_cad_import_is_still_in_millimetres(parts, tmp_path):
+    """meshes.cad imports in metres; a later STEP export in the process must not scale by 1000."""
+    import re
+
+    meshes.cad.mesh_cad(parts / "bar.step", size=0.01, out=tmp_path / "b.msh", interfaces={
+        "p": meshes.cad.FaceAtPoint((0, 0.005, 0.005), 1e-9),
+        "q": meshes.cad.FaceAtPoint((0.1, 0.005, 0.005), 1e-9)})
+    again = write_step(tmp_path / "again.step", _bar)
+
+    def points(path):
+        return sorted(set(re.findall(r"CARTESIAN_POINT\('',\(([^)]*)\)", path.read_text())))
+
+    assert points(again) == points(parts / "bar.step") and "100." in str(points(again))
