@@ -229,12 +229,17 @@ def cli(argv: Sequence[str] | None = None) -> int:
         parser.print_usage(sys.stderr)
         sys.stderr.write(f"python -m cases tube: error: {exc}\n")
         return 2
-    sys.stdout.write(f"\nwhole tube: {result.n_dofs} DOFs, twist {result.reference:.4e} rad/N m\n")
+    sys.stdout.write(f"\nwhole tube: {result.n_dofs} DOFs, twist {result.reference:.4e} rad/N m; "
+                     f"torque {result.torque:.4g} N m in dynamics\n")
+    shares = ", ".join(f"{p} {s:.3f}" for p, s in result.deformation_share.items())
+    sys.stdout.write(f"Eq. (39) leaves ||u_d||/||u|| of the interface field: {shares}\n")
     for name in result.direct:
         d = result.dynamics[name]
         sys.stdout.write(f"{name:>11}: direct {100 * result.direct[name]:+.3f} %, dynamics "
                          f"{'refused' if d is None else f'{100 * d:+.3f} %'}, trace gap "
                          f"{result.trace_gap[name]:.2e}\n")
+    for name, message in result.refused.items():
+        sys.stdout.write(f"dynamics refused {name}: {message}\n")
     for name, path in result.files.items():
         sys.stdout.write(f"{name:>14}: {path}\n")
     return 0
