@@ -39,6 +39,9 @@ from dynamics.results import StepReport, TransientResult
 
 logger = logging.getLogger(__name__)
 
+#: Steps for which the finite-difference parts of the iteration matrix are reused.
+FD_REUSE = 5
+
 
 @dataclass(frozen=True)
 class GeneralizedAlpha:
@@ -178,7 +181,9 @@ class _Integrator:
 
     def __init__(self, asm: Assembly, settings: TransientSettings):
         self.asm, self.s = asm, settings
-        self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0}
+        self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0,
+                         "n_fd_tangent": 0}
+        self._fd = None  # cached (∂h/∂q̇, −∂f/∂q) and its age in steps
 
     def run(self, state: _State, t_end: float, progress) -> TransientResult:
         s = self.s
@@ -224,6 +229,20 @@ class _Integrator:
             dict(self.counters), tuple(asm.model.coordinate_name(i) for i in range(asm.n_q)),
             asm.constraint_names)
 
+    def _fd_tangents(self, q, v, loads):
+        """∂h/∂q̇ and −∂f/∂q (finite differences), reused for up to FD_REUSE steps.
+
+        They only enter the Newton iteration matrix, so reusing them changes the
+        convergence rate, never the solution.
+        """
+        if self._fd is None or self._fd[2] >= FD_REUSE:
+            f = self.asm.free
+            self._fd = [self.asm.velocity_tangent(q, v)[np.ix_(f, f)],
+                        -self.asm.external_tangent(q, loads)[np.ix_(f, f)], 0]
+            self.counters["n_fd_tangent"] += 1
+        self._fd[2] += 1
+        return self._fd[0], self._fd[1]
+
     def _step(self, st: _State, h: float, index: int):
         """One generalized-α step of size h; returns (new state, report, error norm)."""
         p, asm, f = self.s.scheme, self.asm, self.asm.free
@@ -243,9 +262,8 @@ class _Integrator:
             self.counters["n_residual"] += 1
             M = asm.mass(q)
             r = (M @ acc + asm.velocity_forces(q, v) + sys.residual)[f]
-            if it == 1:  # finite-difference parts of the iteration matrix: once per step
-                Ct = asm.velocity_tangent(q, v)[np.ix_(f, f)]
-                Kf = -asm.external_tangent(q, loads)[np.ix_(f, f)]
+            if it == 1:
+                Ct, Kf = self._fd_tangents(q, v, loads)
             St = bp * M[np.ix_(f, f)] + gp * Ct + sys.tangent[np.ix_(f, f)] + Kf
             self.counters["n_factor"] += 1
             scale = beta * h * h
@@ -263,6 +281,8 @@ class _Integrator:
                 converged = True
                 break
         report = StepReport(index, t, h, it, res_norm, converged)
+        if not converged or it > 4:
+            self._fd = None   # slow convergence: refresh the finite-difference tangents
         if not converged:
             return st, report, np.inf
         a_new = a + (1.0 - af) / (1.0 - am) * acc
