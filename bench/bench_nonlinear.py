@@ -3,7 +3,8 @@
     .venv/bin/python bench/bench_nonlinear.py convergence        # mesh study at M = 0, ±0.4 N m
     .venv/bin/python bench/bench_nonlinear.py sweep NX NY NZ     # two sweeps ±0.4 N m, 0.02 steps
 
-Results (tables, timings) go to stdout; sweeps store CSV/HDF5 under bench/out/.
+Results (tables, timings) go to stdout; sweeps store CSV/HDF5 under bench/out/nonlinear/
+(or --out) and draw the tracked curves there.
 """
 
 import argparse
@@ -23,7 +24,7 @@ from reduce.nonlinear.model import Load
 from reduce.nonlinear.plot import plot_tracked
 from reduce.nonlinear.sweep import sweep
 
-OUT = Path(__file__).resolve().parent / "out"
+OUT = Path(__file__).resolve().parent / "out" / "nonlinear"
 
 
 def _say(*args):
@@ -56,7 +57,7 @@ def convergence(meshes, n_modes=4, step=0.1):
         _say(f"  {cells} ({n} unknowns, {dt:.1f} s): max {max(diffs):.2e}  per load {diffs}")
 
 
-def full_sweep(cells, n_modes=4, step=0.02):
+def full_sweep(cells, out=OUT, n_modes=4, step=0.02):
     """The two ±0.4 N m sweeps of Sect. 5.1, timed."""
     logging.basicConfig(level=logging.INFO, stream=sys.stderr)
     model = flexure_model(MPI.COMM_WORLD, cells)
@@ -68,7 +69,7 @@ def full_sweep(cells, n_modes=4, step=0.02):
         loads = [Load.moment_z(sign * step * k) for k in range(n + 1)]
         t0, c0 = time.perf_counter(), time.process_time()
         tag = "pos" if sign > 0 else "neg"
-        directory = OUT / f"flexure_{'x'.join(map(str, cells))}_{tag}"
+        directory = out / f"flexure_{'x'.join(map(str, cells))}_{tag}"
         if MPI.COMM_WORLD.rank == 0:  # a timing run starts fresh (no resume)
             shutil.rmtree(directory, ignore_errors=True)
         MPI.COMM_WORLD.Barrier()
@@ -86,7 +87,7 @@ def full_sweep(cells, n_modes=4, step=0.02):
         model = flexure_model(MPI.COMM_WORLD, cells)
     _say(f"total {total:.1f} s")
     if MPI.COMM_WORLD.rank == 0:
-        png = plot_tracked(csvs, OUT / f"flexure_{'x'.join(map(str, cells))}.png",
+        png = plot_tracked(csvs, out / f"flexure_{'x'.join(map(str, cells))}.png",
                            "Sect. 5.1 flexure, full solid (SVK)")
         _say(f"figure: {png}")
 
@@ -97,11 +98,12 @@ def main():
     sub.add_parser("convergence")
     sw = sub.add_parser("sweep")
     sw.add_argument("cells", type=int, nargs=3)
+    sw.add_argument("--out", type=Path, default=OUT, help=f"results folder ({OUT})")
     args = parser.parse_args()
     if args.what == "convergence":
         convergence([(8, 2, 8), (16, 2, 16), (24, 2, 24), (16, 4, 16), (32, 2, 32)])
     else:
-        full_sweep(tuple(args.cells))
+        full_sweep(tuple(args.cells), args.out)
 
 
 if __name__ == "__main__":
