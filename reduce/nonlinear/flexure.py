@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 from mpi4py import MPI
 
 import dolfinx

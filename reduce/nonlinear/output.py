@@ -11,6 +11,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
+
 import dolfinx
 import dolfinx.io
 

@@ -11,6 +11,7 @@ import dataclasses
 import itertools
 import logging
 
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 from petsc4py import PETSc
 from slepc4py import SLEPc
 

@@ -13,6 +13,7 @@ import dataclasses
 import os
 from pathlib import Path
 
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 from petsc4py import PETSc
 
 import h5py

@@ -13,6 +13,7 @@ import logging
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 from petsc4py import PETSc
 
 import numpy as np

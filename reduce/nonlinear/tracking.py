@@ -9,6 +9,7 @@ of the two modes swaps.
 
 from __future__ import annotations
 
+import dolfinx_solver  # noqa: F401  (must precede dolfinx and petsc4py)
 from petsc4py import PETSc
 
 import numpy as np
