@@ -181,3 +181,40 @@ def test_bad_specs_name_the_item(change, message):
     change(d)
     with pytest.raises(SectionsSpecError, match=message):
         sections_spec_from_dict(d)
+
+
+def test_command_line_json_and_bad_input(tmp_path, capsys):
+    import json
+
+    from reduce.sections.cli import main
+
+    spec = tmp_path / "tube.toml"
+    spec.write_text("""
+[mesh]
+script = "open_tube"
+parameters = {element_size = 0.01, n_wall = 1, l_A = 0.05, l_B = 0.04}
+[[section]]
+name = "A"
+p = "p"
+q = "AB"
+E = 2.1e11
+nu = 0.3
+rho = 7850.0
+[[section]]
+name = "B"
+p = "AB"
+q = "q"
+E = 2.1e10
+nu = 0.45
+rho = 1200.0
+[output]
+folder = "out"
+""")
+    assert main([str(spec), "--json", "--quiet"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    ids = [summary["sections"][n]["identifiers"]["AB_torsion"] for n in ("A", "B")]
+    assert ids[0] == ids[1] and ids[0].startswith("sect4.2:AB:torsion:")
+    assert (tmp_path / "out" / "A.h5").exists() and (tmp_path / "out" / "B.h5").exists()
+    spec.write_text(spec.read_text().replace('q = "AB"', 'q = "BA"'))
+    assert main([str(spec), "--quiet"]) == 2
+    assert "reduce.sections: error: spec: section 'A' ends at q = 'BA'" in capsys.readouterr().err
