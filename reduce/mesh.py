@@ -213,9 +213,11 @@ def mesh_from_cad(spec: Spec, out: Path, cache_dir: Path, comm: MPI.Comm = MPI.C
         result = mesh_cad_cached(path, cache_dir=cache_dir, out=out, comm=comm,
                                  **cad_options(spec))
     except CadError as exc:
-        unit = spec.mesh.length_unit
-        note = "" if unit == "m" else f" (spec lengths are in {unit}; shown here in metres)"
-        raise CadError(f"{path.name}: {exc}{note}") from None
+        unit, text = spec.mesh.length_unit, str(exc)
+        shows_lengths = "FaceAtPoint(" in text or "FacesInPlane(" in text
+        note = f" (spec lengths are in {unit}; shown here in metres)" if (
+            unit != "m" and shows_lengths) else ""
+        raise CadError(f"{path.name}: {text}{note}") from None
     cmesh = read_mesh(Path(result.msh), comm, 1.0)
     sha = hashlib.sha256(path.read_bytes()).hexdigest() if comm.rank == 0 else None
     cmesh.source.update(cad=str(path), cad_sha256=comm.bcast(sha, root=0),

@@ -384,3 +384,31 @@ def test_a_step_export_after_a_cad_import_is_still_in_millimetres(parts, tmp_pat
         return sorted(set(re.findall(r"CARTESIAN_POINT\('',\(([^)]*)\)", path.read_text())))
 
     assert points(again) == points(parts / "bar.step") and "100." in str(points(again))
+
+
+def test_spec_selectors_map_to_meshes_cad_in_metres():
+    """Each spec selector becomes its meshes.cad selector, lengths converted from mm once."""
+    from meshes.cad import FaceAtPoint, FacesColoured, FacesInPlane, FacesNamed
+    from reduce.mesh import cad_materials, cad_options
+    from reduce.spec import spec_from_dict
+
+    def options(p, q, **mesh):
+        return cad_options(spec_from_dict(cad_spec("part.step", p, q, "x.h5", **mesh)))
+
+    o = options({"at": [60, 4, 10], "tol": 0.01, "warping": True},
+                {"plane": {"point": [0, 50, 0], "normal": [0, 2, 0], "tol": 0.001}},
+                size=2.5, refine_near_interfaces={"ratio": 0.5, "distance": 10.0})
+    assert o["interfaces"]["p"].select == FaceAtPoint((0.06, 0.004, 0.01), 1e-5)
+    assert o["interfaces"]["p"].warping and not o["interfaces"]["q"].warping
+    assert o["interfaces"]["q"].select == FacesInPlane((0.0, 0.05, 0.0), (0, 1, 0), 1e-6)
+    assert o["size"] == pytest.approx(2.5e-3, rel=1e-15) and o["unit"] == "mm"
+    assert o["refine_near_interfaces"].distance == pytest.approx(0.01, rel=1e-15)
+    o = options({"colour": [255, 0, 0], "colour_tol": 3}, {"name": "*flange*"},
+                target_dofs=5000, cell="hex")
+    assert o["interfaces"]["p"].select == FacesColoured((255, 0, 0), 3)
+    assert o["interfaces"]["q"].select == FacesNamed("*flange*")
+    assert (o["target_dofs"], o["size"], o["cell"], o["order"]) == (5000, None, "hex", 2)
+    spec = spec_from_dict(cad_spec("part.step", {"at": [0, 0, 0]}, {"at": [1, 0, 0]}, "x.h5",
+                                   size=1.0, material=[{"solid": [0, "arm"], **STEEL},
+                                                       {"solid": 1, **ALU}]))
+    assert cad_materials(spec) == {0: "material0", "arm": "material0", 1: "material1"}
