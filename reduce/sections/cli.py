@@ -25,6 +25,8 @@ spec keys (TOML; SI units; see docs/sections.md):
     interior:   modes = ["torsion", "elongation"] (default ["torsion"]; [] = rigid),
                 method = "compatible" (Sect. 4.2, default) | "eq4" (each section's Eq. 4)
     outer end:  warping = false (default) | true (Eq. 4 warping mode of that end)
+  [[cut]]       optional, one per interior interface of a one-piece mesh: name (= q of
+                section k), point, normal (p -> q); the plane must lie on element faces
   [output]      folder = "." (files <folder>/<section>.h5), modes_files = false
 """
 

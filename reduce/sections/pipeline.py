@@ -27,6 +27,7 @@ from dynamics.superelement_file import trace_fingerprint
 from reduce.mesh import generate_mesh
 from reduce.modes.deformable import PrescribedTrace
 from reduce.reductor import Reduction, reduce_component
+from reduce.sections.cut import cut_mesh
 from reduce.sections.spec import SectionSpec, SectionsSpec, load_sections_spec
 from reduce.sections.split import write_section_meshes
 from reduce.sections.whole import WholeModel, solve_whole
@@ -81,6 +82,9 @@ def reduce_sections(spec: SectionsSpec | str | Path, *, comm: MPI.Comm = MPI.COM
     mesh = spec.mesh_file
     if mesh is None:
         mesh = generate_mesh(spec.script, spec.parameters, spec.folder / "component.msh", comm)
+    if spec.cuts:
+        mesh = cut_mesh(mesh, spec.cuts, tuple(s.name for s in spec.sections),
+                        spec.folder / "component_cut.msh", comm)
     t0 = MPI.Wtime()
     whole = solve_whole(spec, mesh, comm)
     if progress is not None:

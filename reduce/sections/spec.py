@@ -19,7 +19,9 @@ TOML (``docs/sections.md``)::
     [interface.p]                # an outer end: Eq. (4) warping only if asked
     warping = false
 
-Unknown keys and nonsense values raise :class:`SectionsSpecError` naming the item.
+Instead of section volume groups, ``[[cut]]`` planes (name, point, normal) may split a
+one-piece mesh (:mod:`reduce.sections.cut`).  Unknown keys and nonsense values raise
+:class:`SectionsSpecError` naming the item.
 """
 
 from __future__ import annotations
@@ -30,6 +32,9 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
+from reduce.sections.cut import CutSpec
 from reduce.sections.errors import SectionsSpecError
 
 #: Displacement patterns of step 1 of Sect. 4.2 (a rigid motion of the far end, along or
@@ -85,6 +90,7 @@ class SectionsSpec:
     folder: Path
     modes_files: bool = False
     text: str = ""
+    cuts: tuple[CutSpec, ...] = ()
 
     @property
     def interior(self) -> tuple[str, ...]:
@@ -123,7 +129,7 @@ def sections_spec_from_dict(data: dict, base_dir: str | Path = ".",
                             text: str = "") -> SectionsSpec:
     """Validate a sections spec given as nested dicts (the TOML structure)."""
     base = Path(base_dir)
-    _no_unknown(data, {"mesh", "section", "interface", "output"}, "spec")
+    _no_unknown(data, {"mesh", "section", "interface", "output", "cut"}, "spec")
     mesh = _table(data.get("mesh"), "mesh")
     _no_unknown(mesh, {"file", "script", "parameters", "element"}, "mesh")
     if ("file" in mesh) == ("script" in mesh):
@@ -136,6 +142,7 @@ def sections_spec_from_dict(data: dict, base_dir: str | Path = ".",
         raise SectionsSpecError("spec: at least two [[section]] tables are required")
     sections = tuple(_section(_table(r, f"section[{i}]"), i) for i, r in enumerate(rows))
     _check_chain(sections)
+    cuts = _cuts(data.get("cut", []), sections)
     faces = {s.p for s in sections} | {s.q for s in sections}
     ifaces = _table(data.get("interface", {}), "interface")
     interior = {s.q for s in sections[:-1]}
@@ -156,7 +163,7 @@ def sections_spec_from_dict(data: dict, base_dir: str | Path = ".",
         script=mesh.get("script"), parameters=dict(params), element=element,
         sections=sections, interfaces=interfaces,
         folder=(base / str(out.get("folder", "."))).resolve(), modes_files=modes_files,
-        text=text)
+        text=text, cuts=cuts)
 
 
 def _table(value, where: str) -> dict:
@@ -237,3 +244,43 @@ def _interface(t: dict, name: str, interior: bool) -> InterfaceModes:
         raise SectionsSpecError(f"spec: {where}: method 'eq4' (Eq. 4 warping) only has the "
                                 f"torsion pattern, got modes = {modes!r}")
     return InterfaceModes(modes=tuple(modes), method=method)
+
+
+def _vector(value, where: str) -> tuple[float, float, float]:
+    ok = isinstance(value, list) and len(value) == 3 and all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        for v in value)
+    if not ok:
+        raise SectionsSpecError(f"spec: {where} must be a list of 3 numbers, got {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def _cuts(rows, sections: tuple[SectionSpec, ...]) -> tuple[CutSpec, ...]:
+    """``[[cut]]``: planes that split a one-piece mesh; cut k is section k's q interface."""
+    if not isinstance(rows, list):
+        raise SectionsSpecError("spec: [[cut]] must be an array of tables")
+    if not rows:
+        return ()
+    if len(rows) != len(sections) - 1:
+        raise SectionsSpecError(f"spec: {len(sections)} sections need {len(sections) - 1} "
+                                f"[[cut]] planes, got {len(rows)}")
+    cuts = []
+    for k, row in enumerate(rows):
+        where = f"cut[{k}]"
+        t = _table(row, where)
+        _no_unknown(t, {"name", "point", "normal"}, where)
+        name = _name(t, "name", where)
+        if name != sections[k].q:
+            raise SectionsSpecError(f"spec: {where} is named {name!r} but section "
+                                    f"{sections[k].name!r} ends at q = {sections[k].q!r}; "
+                                    f"cut k must be the q interface of section k")
+        n = np.asarray(_vector(t.get("normal"), f"{where}.normal"))
+        if np.linalg.norm(n) == 0:
+            raise SectionsSpecError(f"spec: {where}.normal must not be the zero vector")
+        cuts.append(CutSpec(name=name, point=_vector(t.get("point"), f"{where}.point"),
+                            normal=tuple((n / np.linalg.norm(n)).tolist())))
+    for s in sections:
+        if s.group != s.name:
+            raise SectionsSpecError(f"spec: section {s.name!r}: with [[cut]] planes the "
+                                    f"sections are made by the cuts; remove 'group'")
+    return tuple(cuts)

@@ -33,6 +33,9 @@ TUBE = {
 }
 
 
+CUT = {"name": "AB", "point": [0.06, 0.0, 0.0], "normal": [1.0, 0.0, 0.0]}
+
+
 def tube(folder, **interfaces):
     d = copy.deepcopy(TUBE)
     d["interface"] = interfaces
@@ -175,6 +178,10 @@ def test_non_conforming_cut_is_refused(tmp_path):
     (lambda d: d.update(interface={"p": {"modes": ["torsion"]}}), "outer end"),
     (lambda d: d.update(interface={"XY": {}}), "not an interface of any section"),
     (lambda d: d["section"][1].update(nu=0.5), "nu"),
+    (lambda d: d.update(cut=[CUT, CUT]), r"need 1 \[\[cut\]\] planes, got 2"),
+    (lambda d: d.update(cut=[dict(CUT, name="XY")]), "cut k must be the q interface"),
+    (lambda d: d.update(cut=[dict(CUT, normal=[0, 0, 0])]), "zero vector"),
+    (lambda d: (d.update(cut=[CUT]), d["section"][0].update(group="solid")), "remove 'group'"),
 ])
 def test_bad_specs_name_the_item(change, message):
     d = copy.deepcopy(TUBE)

@@ -17,6 +17,7 @@ if importlib.util.find_spec("dolfinx") is None:
 import numpy as np
 
 from cases.tube.multibody import chain_model, end_rotation
+from reduce.errors import MeshError
 from reduce.sections.chain import end_compliance
 from reduce.sections.pipeline import reduce_sections
 from reduce.sections.spec import sections_spec_from_dict
@@ -26,19 +27,26 @@ pytestmark = pytest.mark.petsc
 MATERIALS = [(2.1e11, 0.3), (7.0e10, 0.33), (2.1e11, 0.3)]
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def bar_spec(folder, n_sections=3, cuts=()):
     faces = ["p", "cut_1", "cut_2", "q"]
     sections = [{"name": f"sec_{k + 1}", "p": faces[k], "q": faces[k + 1], "E": E, "nu": nu,
                  "rho": 7850.0} for k, (E, nu) in enumerate(MATERIALS)]
     spec = {"mesh": {"script": "block",
                      "parameters": {"l": 0.06, "h": 0.03, "t": 0.01, "cell": "hex",
-                                    "divisions": [12, 2, 6], "n_sections": 3}},
+                                    "divisions": [12, 2, 6], "n_sections": n_sections}},
             "section": sections,
             "interface": {"cut_1": {"modes": ["torsion", "elongation"]},
                           "cut_2": {"modes": ["torsion", "elongation"]}},
-            "output": {"folder": str(tmp_path_factory.mktemp("bar"))}}
-    return reduce_sections(sections_spec_from_dict(spec))
+            "output": {"folder": str(folder)}}
+    if cuts:
+        spec["cut"] = [{"name": f"cut_{k + 1}", "point": [x, 0.0, 0.0], "normal": [1, 0, 0]}
+                       for k, x in enumerate(cuts)]
+    return sections_spec_from_dict(spec)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    return reduce_sections(bar_spec(tmp_path_factory.mktemp("bar")))
 
 
 def test_three_sections_share_two_interfaces(run):
@@ -68,3 +76,21 @@ def test_chain_end_stiffness_equals_the_whole_bar_and_dynamics_agrees(run):
     # doubly symmetric section: the end twist does not couple with bending, so even the
     # free end under a torque is reproduced exactly (measured 3e-13)
     assert abs(C[3, 3] / ref - 1) < 1e-8
+
+
+def test_cutting_planes_give_the_same_sections_as_a_pre_split_mesh(run, tmp_path):
+    """One-piece bar + two [[cut]] planes: the same nodes, so the same superelements."""
+    cut = reduce_sections(bar_spec(tmp_path, n_sections=1, cuts=(0.02, 0.04)), write=False)
+    for name, r in run.reductions.items():
+        c = cut.reductions[name]
+        assert c.data.eta_names == r.data.eta_names
+        assert np.allclose(c.S_bar, r.S_bar, rtol=0, atol=1e-9 * np.abs(r.S_bar).max())
+        assert np.allclose(c.M_bar, r.M_bar, rtol=0, atol=1e-9 * np.abs(r.M_bar).max())
+        for k, t in r.data.traces.items():
+            assert np.allclose(c.data.traces[k].displacements, t.displacements, rtol=0,
+                               atol=1e-9 * np.abs(t.displacements).max())
+
+
+def test_a_cut_through_cells_is_refused(tmp_path):
+    with pytest.raises(MeshError, match=r"cut 'cut_1' passes through \d+ cells"):
+        reduce_sections(bar_spec(tmp_path, n_sections=1, cuts=(0.0237, 0.04)), write=False)
