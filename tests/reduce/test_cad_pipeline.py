@@ -118,6 +118,8 @@ def parts(tmp_path_factory) -> Path:
     for name, build in (("bar", _bar), ("bracket", _bracket), ("arc", _arc), ("fork", _fork),
                         ("blocks", _two_blocks)):
         write_step(d / f"{name}.step", build)
+    write_step(d / "bar.brep", _bar)  # no unit in the file
+    write_step(d / "bar.igs", _bar)  # faces only, healed into a solid on import
     return d
 
 
@@ -168,6 +170,22 @@ def test_bar_in_mm_equals_the_bar_meshed_in_metres(parts, tmp_path):
     assert np.array_equal(data.S_bar, res.S_bar)
     assert data.provenance["mesh"]["cad_report"]["interfaces"]["p"]["faces"] == list(p.faces)
     assert data.timings["mesh"] == res.timings["mesh"] > 0.0
+
+
+@pytest.mark.parametrize("suffix", ["brep", "igs"])
+def test_brep_and_iges_give_the_step_bar(parts, tmp_path, suffix):
+    """The same bar as BREP (unit from the spec) and IGES (unit from its header)."""
+    spec = cad_spec(parts / "bar.step", BAR_P, BAR_Q, tmp_path / "s.h5", size=5.0, cell="hex")
+    step = reduce(spec)
+    spec["mesh"]["cad"] = str(parts / f"bar.{suffix}")
+    other = reduce(spec, output_file=tmp_path / "o.h5")
+    assert other.n_dofs == step.n_dofs
+    assert rel(other.frequencies_hz, step.frequencies_hz) < 1e-9
+    assert rel(other.S_bar, step.S_bar) < 1e-8
+    if suffix == "brep":
+        del spec["mesh"]["unit"]
+        with pytest.raises(CadError, match="BREP file carries no length unit"):
+            reduce(spec)
 
 
 def test_bracket_against_a_direct_gmsh_mesh(parts, tmp_path):
