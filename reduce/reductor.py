@@ -148,7 +148,8 @@ def _load_mesh(spec: Spec, comm: MPI.Comm) -> ComponentMesh:
         path = generate_mesh(spec.mesh.script, spec.mesh.parameters,
                              spec.output.file.with_suffix(".msh"), comm)
     if path is None:
-        raise SpecError("spec: [mesh] needs 'file' or 'script'")
+        raise SpecError("spec: [mesh] needs 'file' or 'script' "
+                        "(a [mesh] cad spec goes through reduce.reduce)")
     cmesh = read_mesh(path, comm, spec.mesh.scale)
     if spec.mesh.script is not None:
         cmesh.source.update(script=spec.mesh.script, parameters=spec.mesh.parameters)
