@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynamics.elements.base import NODE_SIZE
+from dynamics.evaluation import InertiaEvaluator, StrainEvaluator
 from dynamics.exceptions import ModelError
 from dynamics.model import ORIENTATION, POSITION, Model, StrainKind
 
@@ -110,9 +111,12 @@ class Assembly:
 
     Args:
         model: the model to assemble.
+        vectorized: evaluate strains, residual and tangent with one vectorized call
+            per element kind (:mod:`dynamics.evaluation`); False: the per-element
+            reference loop.  Both give the same numbers to rounding.
     """
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model, vectorized: bool = True):
         self.model = model
         self.n_q = model.n_q
         self.q0 = model.initial_coordinates()
@@ -122,6 +126,8 @@ class Assembly:
         self._setup_strains()
         self._setup_free()
         self._setup_constraints()
+        self.fast = StrainEvaluator(self) if vectorized else None
+        self.fast_inertia = InertiaEvaluator(self) if vectorized else None
 
     # ----------------------------------------------------------------------- set-up
     def _setup_strains(self) -> None:
@@ -204,6 +210,9 @@ class Assembly:
 
     def constraints(self, q: np.ndarray, loads: LoadState) -> np.ndarray:
         """c(q, t): normalization, then rigid and prescribed strains."""
+        if self.fast is not None:
+            return self.fast.constraint_values(q, self.fast.kinematics(q, False).g,
+                                               loads.prescribed)
         c = np.zeros(self.n_c)
         for k, i in enumerate(self.norm_nodes):
             lam = q[NODE_SIZE * i + 3: NODE_SIZE * i + 7]
@@ -236,6 +245,8 @@ class Assembly:
         With ``load_tangent=False`` the tangent omits −∂f/∂q (gravity by differences,
         nodal moments), which a caller may evaluate less often.
         """
+        if self.fast is not None:
+            return self._static_system_fast(q, mu, loads, load_tangent)
         r = -self.external_force(q, loads)
         K = -self.external_tangent(q, loads) if load_tangent else np.zeros((self.n_q, self.n_q))
         C = np.zeros((self.n_c, self.n_q))
@@ -257,6 +268,46 @@ class Assembly:
             K[rot, rot] += mu[k]
         return StaticSystem(r, K, self.constraints(q, loads), C)
 
+    def _static_system_fast(self, q, mu, loads: LoadState, load_tangent: bool) -> StaticSystem:
+        fast = self.fast
+        kin = fast.kinematics(q)
+        s = fast.stresses(kin.g, mu, loads.strain_loads)
+        r = kin.D.T @ s - self.external_force(q, loads)
+        K = fast.hessian_sum(kin, s)
+        if load_tangent:
+            K -= self.external_tangent(q, loads)
+        if len(fast.elastic):
+            DE = kin.D[fast.elastic]
+            K += DE.T @ (fast.S_EE @ DE)
+        C, rot = self._jacobian_rows(q, kin), fast.norm_rot
+        n = len(rot)
+        r[rot] += mu[:n, None] * q[rot]
+        K[rot, rot] += mu[:n, None]
+        return StaticSystem(r, K, fast.constraint_values(q, kin.g, loads.prescribed), C)
+
+    def _jacobian_rows(self, q, kin) -> np.ndarray:
+        rot = self.fast.norm_rot
+        C = np.zeros((self.n_c, self.n_q))
+        C[np.arange(len(rot))[:, None], rot] = q[rot]
+        C[len(rot):] = kin.D[self.fast.constrained]
+        return C
+
+    def residual(self, q: np.ndarray, mu: np.ndarray, loads: LoadState):
+        """(∇P + Cᵀμ − f, c) without any tangent (full size).
+
+        The cheap evaluation of a modified Newton iteration.
+        """
+        if self.fast is None:
+            sys = self.static_system(q, mu, loads, load_tangent=False)
+            return sys.residual, sys.constraints
+        fast = self.fast
+        kin = fast.kinematics(q)
+        s = fast.stresses(kin.g, mu, loads.strain_loads)
+        r = kin.D.T @ s - self.external_force(q, loads)
+        rot = fast.norm_rot
+        r[rot] += mu[:len(rot), None] * q[rot]
+        return r, fast.constraint_values(q, kin.g, loads.prescribed)
+
     # ------------------------------------------------------------------------ loads
     def external_force(self, q: np.ndarray, loads: LoadState) -> np.ndarray:
         """Generalized external force f(q, t): forces, moments 2ΛᵀM, gravity."""
@@ -267,7 +318,9 @@ class Assembly:
             rot = NODE_SIZE * load.node + np.array(ORIENTATION)
             f[rot] += 2.0 * lambda_matrix(q[rot]).T @ (loads.moments[k] * load.moment)
         g = loads.gravity * np.asarray(self.model.gravity, float)
-        if np.any(g):
+        if np.any(g) and self.fast_inertia is not None:
+            f += self.fast_inertia.gravity_force(q, g)
+        elif np.any(g):
             for entry, d in zip(self.model.elements, self.dofs, strict=True):
                 f[d] += entry.element.gravity_force(q[d], g)
         return f
@@ -281,7 +334,11 @@ class Assembly:
             K[np.ix_(rot, rot)] += 2.0 * np.column_stack(
                 [lambda_matrix(np.eye(4)[j]).T @ m for j in range(4)])
         g = loads.gravity * np.asarray(self.model.gravity, float)
-        if np.any(g):
+        if np.any(g) and self.fast_inertia is not None:
+            K += self.fast_inertia.gravity_tangent(
+                q, g, FD_STEP, lambda el, x: _central_jacobian(
+                    lambda xx: el.gravity_force(xx, g), x))
+        elif np.any(g):
             for entry, d in zip(self.model.elements, self.dofs, strict=True):
                 K[np.ix_(d, d)] += _central_jacobian(
                     lambda x, el=entry.element: el.gravity_force(x, g), q[d])
@@ -294,23 +351,41 @@ class Assembly:
     # ---------------------------------------------------------------------- inertia
     def mass(self, q: np.ndarray) -> np.ndarray:
         """Global mass matrix M(q) (Eq. 31 per superelement), full size."""
+        if self.fast_inertia is not None:
+            return self.fast_inertia.mass(q)
         M = np.zeros((self.n_q, self.n_q))
         for entry, d in zip(self.model.elements, self.dofs, strict=True):
             M[np.ix_(d, d)] += entry.element.mass_matrix(q[d])
         return M
 
+    def inertia_forces(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        """M(q) q̈ + h(q, q̇) (Eq. 35), full size."""
+        if self.fast_inertia is not None:
+            return self.fast_inertia.inertia_forces(q, v, acc)
+        return self.mass(q) @ acc + self.velocity_forces(q, v)
+
     def velocity_forces(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """h(q, q̇) of Eq. (35b), summed over the elements."""
+        if self.fast_inertia is not None:
+            return self.fast_inertia.velocity_forces(q, v)
         h = np.zeros(self.n_q)
         for entry, d in zip(self.model.elements, self.dofs, strict=True):
             h[d] += entry.element.velocity_forces(q[d], v[d])
         return h
 
     def velocity_tangent(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """∂h/∂q̇ (gyroscopic matrix), by central differences per element."""
+        """∂h/∂q̇ (gyroscopic matrix).
+
+        Exact for the co-rotational elements on the vectorized path (see
+        :mod:`dynamics.elements.batched_inertia`), else central differences.
+        """
         Ct = np.zeros((self.n_q, self.n_q))
         if not np.any(v):
             return Ct
+        if self.fast_inertia is not None:
+            return self.fast_inertia.velocity_tangent(
+                q, v, lambda el, x, xd: _central_jacobian(
+                    lambda y: el.velocity_forces(x, y), xd))
         for entry, d in zip(self.model.elements, self.dofs, strict=True):
             x = q[d]
             Ct[np.ix_(d, d)] += _central_jacobian(

@@ -195,3 +195,49 @@ def tangent_basis(lam) -> np.ndarray:
     (its columns are orthogonal to λ).
     """
     return 0.5 * lambda_matrix(lam).T
+
+
+# ------------------------------------------------- batched forms (leading element axis)
+def rotation_matrices(lam: np.ndarray) -> np.ndarray:
+    """R(λ) of Eq. (12) for many λ, (n, 4) -> (n, 3, 3)."""
+    l0, v = lam[:, 0], lam[:, 1:]
+    R = 2.0 * v[:, :, None] * v[:, None, :]
+    R += ((l0 * l0 - np.einsum("ni,ni->n", v, v))[:, None, None] * np.eye(3))
+    R += 2.0 * l0[:, None, None] * skews(v)
+    return R
+
+
+def rotation_rates(lam: np.ndarray, lam_dot: np.ndarray) -> np.ndarray:
+    """Ṙ for many (λ, λ̇), (n, 4) each -> (n, 3, 3): the polarization of Eq. (12)."""
+    l0, v, d0, dv = lam[:, 0], lam[:, 1:], lam_dot[:, 0], lam_dot[:, 1:]
+    R = 2.0 * (dv[:, :, None] * v[:, None, :] + v[:, :, None] * dv[:, None, :])
+    R += (2.0 * (l0 * d0 - np.einsum("ni,ni->n", v, dv)))[:, None, None] * np.eye(3)
+    R += 2.0 * (d0[:, None, None] * skews(v) + l0[:, None, None] * skews(dv))
+    return R
+
+
+def skews(a: np.ndarray) -> np.ndarray:
+    """ã for many 3-vectors, (n, 3) -> (n, 3, 3)."""
+    out = np.zeros((*a.shape[:-1], 3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -a[..., 2], a[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = a[..., 2], -a[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -a[..., 1], a[..., 0]
+    return out
+
+
+def lambda_bar_matrices(lam: np.ndarray) -> np.ndarray:
+    """Λ̄(λ) for many λ, (n, 4) -> (n, 3, 4)."""
+    l0, l1, l2, l3 = lam[:, 0], lam[:, 1], lam[:, 2], lam[:, 3]
+    return np.stack([np.stack([-l1, l0, l3, -l2], -1), np.stack([-l2, -l3, l0, l1], -1),
+                     np.stack([-l3, l2, -l1, l0], -1)], axis=1)
+
+
+def rotate_jacobians(lam: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """∂(R(λ) a)/∂λ for many (λ, a), (n, 4) and (n, 3) -> (n, 3, 4) (:func:`rotate_jacobian`)."""
+    l0, v = lam[:, 0], lam[:, 1:]
+    va = np.einsum("ni,ni->n", v, a)
+    out = np.empty((lam.shape[0], 3, 4))
+    out[:, :, 0] = l0[:, None] * a + np.cross(v, a)
+    out[:, :, 1:] = va[:, None, None] * np.eye(3) + v[:, :, None] * a[:, None, :] \
+        - a[:, :, None] * v[:, None, :] - l0[:, None, None] * skews(a)
+    return 2.0 * out

@@ -31,16 +31,21 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
-from dynamics.analyses.static import _kkt_solve
 from dynamics.assembly import Assembly, LoadState
 from dynamics.model import Model
 from dynamics.results import StepReport, TransientResult
 
 logger = logging.getLogger(__name__)
 
-#: Steps for which the finite-difference parts of the iteration matrix are reused.
-FD_REUSE = 5
+#: A Newton increment larger than this fraction of the previous one means slow
+#: contraction: the iteration matrix is evaluated again at the current iterate.
+RATE_REFRESH = 0.5
+#: A step that needed more Newton iterations than this refreshes M, K, C for the next.
+ITER_REFRESH = 3
+#: Cheap refreshes (M, K, C) between full ones (also −∂f/∂q and ∂h/∂q̇).
+FULL_REFRESH = 10
 
 
 @dataclass(frozen=True)
@@ -182,8 +187,12 @@ class _Integrator:
     def __init__(self, asm: Assembly, settings: TransientSettings):
         self.asm, self.s = asm, settings
         self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0,
-                         "n_fd_tangent": 0}
-        self._fd = None  # cached (∂h/∂q̇, −∂f/∂q) and its age in steps
+                         "n_fd_tangent": 0, "n_jacobian": 0}
+        self._parts = None   # (M, ∂h/∂q̇, K, C) on the free coordinates, at some state
+        self._lu = None      # (h, LU, balance, n) of the iteration matrix built from them
+        self._fresh = False  # whether the current attempt uses a matrix of this step
+        self._stale = False  # the last step needed many iterations: refresh before the next
+        self._since_full = 0  # cheap refreshes since the last full one
 
     def run(self, state: _State, t_end: float, progress) -> TransientResult:
         s = self.s
@@ -229,22 +238,96 @@ class _Integrator:
             dict(self.counters), tuple(asm.model.coordinate_name(i) for i in range(asm.n_q)),
             asm.constraint_names)
 
-    def _fd_tangents(self, q, v, loads):
-        """∂h/∂q̇ and −∂f/∂q (finite differences), reused for up to FD_REUSE steps.
+    # ----------------------------------------------------------- iteration matrix
+    def _jacobian(self, q, v, mu, loads, full: bool = True) -> None:
+        """Evaluate the parts of the iteration matrix at a state.
 
-        They only enter the Newton iteration matrix, so reusing them changes the
-        convergence rate, never the solution.
+        M, K = ∂(∇P + Cᵀμ)/∂q and C on the free coordinates are evaluated every time
+        (cheap, analytic); the small load and gyroscopic parts −∂f/∂q and ∂h/∂q̇
+        (differences) only with ``full``, otherwise those of the last full evaluation
+        are kept.  The matrix for any step h is recombined from the parts in
+        :meth:`_factor` without evaluating the model again.
         """
-        if self._fd is None or self._fd[2] >= FD_REUSE:
-            f = self.asm.free
-            self._fd = [self.asm.velocity_tangent(q, v)[np.ix_(f, f)],
-                        -self.asm.external_tangent(q, loads)[np.ix_(f, f)], 0]
+        f, asm = self.asm.free, self.asm
+        full = full or self._parts is None or self._since_full >= FULL_REFRESH
+        sys = asm.static_system(q, mu, loads, load_tangent=False)
+        ff = np.ix_(f, f)
+        if full:
+            Ct = asm.velocity_tangent(q, v)[ff]
+            Kf = -asm.external_tangent(q, loads)[ff]
             self.counters["n_fd_tangent"] += 1
-        self._fd[2] += 1
-        return self._fd[0], self._fd[1]
+            self._since_full = 0
+        else:
+            Ct, Kf = self._parts[1], self._parts[3]
+            self._since_full += 1
+        self._parts = (asm.mass(q)[ff], Ct, sys.tangent[ff], Kf, sys.jacobian[:, f])
+        self._lu = None
+        self.counters["n_jacobian"] += 1
 
+    def _factor(self, h: float):
+        """LU of the scaled KKT iteration matrix for step h (reused while h is unchanged).
+
+        β h² [ (1−α_m)/(β h² (1−α_f)) M + γ/(β h) ∂h/∂q̇ + K ] with the constraint rows
+        balanced against it (as in :func:`dynamics.analyses.static._kkt_solve`).
+        """
+        if self._lu is not None and self._lu[0] == h:
+            return self._lu
+        p = self.s.scheme
+        M, Ct, K, Kf, C = self._parts
+        St = (1.0 - p.alpha_m) / (1.0 - p.alpha_f) * M + p.gamma * h * Ct \
+            + p.beta * h * h * (K + Kf)
+        n, m = St.shape[0], C.shape[0]
+        sc = max(np.abs(St).max(initial=0.0), 1e-300)
+        A = np.zeros((n + m, n + m))
+        A[:n, :n], A[:n, n:], A[n:, :n] = St, sc * C.T, sc * C
+        try:
+            with np.errstate(all="ignore"):
+                lu = scipy.linalg.lu_factor(A, check_finite=True)
+        except (ValueError, np.linalg.LinAlgError):
+            lu = None
+        self.counters["n_factor"] += 1
+        self._lu = (h, lu, sc, n)
+        return self._lu
+
+    def _solve(self, h: float, r: np.ndarray, c: np.ndarray):
+        """Newton increment (Δq, Δμ) for residual r (free) and constraints c."""
+        _, lu, sc, n = self._factor(h)
+        if lu is None:
+            return None, None
+        scale = self.s.scheme.beta * h * h
+        x = scipy.linalg.lu_solve(lu, -np.concatenate([scale * r, sc * c]))
+        if not np.all(np.isfinite(x)):
+            return None, None
+        return x[:n], sc * x[n:] / scale
+
+    def _residual(self, q, v, acc, mu, loads):
+        """Equations of motion M q̈ + h + ∇P + Cᵀμ − f on the free coordinates, and c."""
+        asm = self.asm
+        self.counters["n_residual"] += 1
+        r, c = asm.residual(q, mu, loads)
+        return (asm.inertia_forces(q, v, acc) + r)[asm.free], c
+
+    # ------------------------------------------------------------------- one step
     def _step(self, st: _State, h: float, index: int):
-        """One generalized-α step of size h; returns (new state, report, error norm)."""
+        """One generalized-α step of size h; returns (new state, report, error norm).
+
+        Modified Newton: the iteration matrix of an earlier state is kept while the
+        iterations contract fast (rate ≤ ``RATE_REFRESH``); otherwise it is evaluated
+        again at the current iterate, and a step that fails with an old matrix is
+        retried once with a fresh one before the step size is cut.
+        """
+        loads = LoadState.at_time(self.asm.model, st.t + h)
+        if self._parts is None or self._stale:
+            self._jacobian(st.q, st.v, st.mu, loads, full=False)
+            self._stale = False
+        out = self._attempt(st, h, index, fresh=self._lu is None)
+        if not out[1].converged:
+            self._jacobian(st.q, st.v, st.mu, loads, full=True)
+            out = self._attempt(st, h, index, fresh=True)
+        self._stale = out[1].iterations > ITER_REFRESH
+        return out
+
+    def _attempt(self, st: _State, h: float, index: int, fresh: bool):
         p, asm, f = self.s.scheme, self.asm, self.asm.free
         am, af, beta, gamma = p.alpha_m, p.alpha_f, p.beta, p.gamma
         t = st.t + h
@@ -256,33 +339,31 @@ class _Integrator:
         mu = st.mu.copy()
         bp = (1.0 - am) / (h * h * beta * (1.0 - af))
         gp = gamma / (h * beta)
-        res_norm, converged, it = np.inf, False, 0
-        for it in range(1, self.s.max_iterations + 1):
-            sys = asm.static_system(q, mu, loads, load_tangent=False)
-            self.counters["n_residual"] += 1
-            M = asm.mass(q)
-            r = (M @ acc + asm.velocity_forces(q, v) + sys.residual)[f]
-            if it == 1:
-                Ct, Kf = self._fd_tangents(q, v, loads)
-            St = bp * M[np.ix_(f, f)] + gp * Ct + sys.tangent[np.ix_(f, f)] + Kf
-            self.counters["n_factor"] += 1
-            scale = beta * h * h
-            dq, dnu = _kkt_solve(scale * St, sys.jacobian[:, f], scale * r, sys.constraints)
+        self._fresh = fresh
+        res_norm, converged, last, it = np.inf, False, None, 0
+        while it < self.s.max_iterations:
+            it += 1
+            r, c = self._residual(q, v, acc, mu, loads)
+            res_norm = float(np.linalg.norm(r))
+            dq, dmu = self._solve(h, r, c)
+            if dq is not None and last is not None and not self._fresh and \
+                    np.linalg.norm(dq) > RATE_REFRESH * last:
+                self._jacobian(q, v, mu, loads, full=False)   # slow contraction: refresh
+                self._fresh = True
+                dq, dmu = self._solve(h, r, c)
             if dq is None:
                 break
+            last = float(np.linalg.norm(dq))
             q[f] += dq
             v[f] += gp * dq
             acc[f] += bp * dq
-            mu += dnu / scale
-            res_norm = float(np.linalg.norm(r))
+            mu += dmu
             w = self.s.atol + self.s.rtol * np.abs(q[f])
             if np.sqrt(np.mean((dq / w) ** 2)) <= self.s.newton_tol and \
                     np.abs(asm.constraints(q, loads)).max(initial=0.0) <= self.s.ctol:
                 converged = True
                 break
         report = StepReport(index, t, h, it, res_norm, converged)
-        if not converged or it > 4:
-            self._fd = None   # slow convergence: refresh the finite-difference tangents
         if not converged:
             return st, report, np.inf
         a_new = a + (1.0 - af) / (1.0 - am) * acc

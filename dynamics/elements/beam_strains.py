@@ -39,53 +39,69 @@ def beam_primitives(R0: np.ndarray, n_x: int = 14) -> DotProducts:
     return DotProducts(vectors, pairs, n_x)
 
 
-def first_order_map(q: np.ndarray, l0: float) -> ScalarMap:
-    """ε(q) of Eq. (14b) with ∂ε/∂q and ∂²ε/∂q²."""
-    ell = np.sqrt(q[0])
-    val = np.empty(6)
-    grad = np.zeros((6, 7))
-    hess = np.zeros((6, 7, 7))
-    val[0] = ell - l0
-    grad[0, 0] = 0.5 / ell
-    hess[0, 0, 0] = -0.25 / ell**3
-    val[1] = 0.5 * l0 * (q[1] - q[2])
-    grad[1, 1], grad[1, 2] = 0.5 * l0, -0.5 * l0
-    c = _BENDING_SIGN * l0
+def first_order_map(q: np.ndarray, l0) -> ScalarMap:
+    """ε(q) of Eq. (14b) with ∂ε/∂q and ∂²ε/∂q².
+
+    ``q`` may carry leading batch axes (…, 7), with ``l0`` a scalar or of shape (…);
+    the results then have the same leading axes (one element per batch entry).
+    """
+    q = np.asarray(q, float)
+    batch = q.shape[:-1]
+    l0 = np.broadcast_to(np.asarray(l0, float), batch)
+    ell = np.sqrt(q[..., 0])
+    val = np.empty((*batch, 6))
+    grad = np.zeros((*batch, 6, 7))
+    hess = np.zeros((*batch, 6, 7, 7))
+    val[..., 0] = ell - l0
+    grad[..., 0, 0] = 0.5 / ell
+    hess[..., 0, 0, 0] = -0.25 / ell**3
+    val[..., 1] = 0.5 * l0 * (q[..., 1] - q[..., 2])
+    grad[..., 1, 1], grad[..., 1, 2] = 0.5 * l0, -0.5 * l0
+    c = _BENDING_SIGN * l0[..., None]
+    e1 = ell[..., None]
     k = np.arange(3, 7)
     i = np.arange(2, 6)
-    val[2:] = c * q[3:] / ell
-    grad[i, k] = c / ell
-    grad[i, 0] = -0.5 * c * q[3:] / ell**3
-    hess[i, k, 0] = hess[i, 0, k] = -0.5 * c / ell**3
-    hess[i, 0, 0] = 0.75 * c * q[3:] / ell**5
+    val[..., 2:] = c * q[..., 3:] / e1
+    grad[..., i, k] = c / e1
+    grad[..., i, 0] = -0.5 * c * q[..., 3:] / e1**3
+    hess[..., i, k, 0] = hess[..., i, 0, k] = -0.5 * c / e1**3
+    hess[..., i, 0, 0] = 0.75 * c * q[..., 3:] / e1**5
     return ScalarMap(val, grad, hess)
 
 
-def second_order_terms(eps: np.ndarray, l0: float) -> ScalarMap:
-    """ε* = ψ(ε) (notes §2a) with ∂ψ/∂ε (6, 6) and the constant ∂²ψ/∂ε² (6, 6, 6)."""
+def second_order_terms(eps: np.ndarray, l0) -> ScalarMap:
+    """ε* = ψ(ε) (notes §2a) with ∂ψ/∂ε (6, 6) and the constant ∂²ψ/∂ε² (6, 6, 6).
+
+    Batch axes as in :func:`first_order_map`.
+    """
+    eps = np.asarray(eps, float)
+    batch = eps.shape[:-1]
+    l0 = np.broadcast_to(np.asarray(l0, float), batch)
     val = eps.copy()
-    grad = np.eye(6)
-    hess = np.zeros((6, 6, 6))
+    grad = np.broadcast_to(np.eye(6), (*batch, 6, 6)).copy()
+    hess = np.zeros((*batch, 6, 6, 6))
     f = 1.0 / (30.0 * l0)
     for b in (slice(2, 4), slice(4, 6)):
-        e = eps[b]
-        val[0] += f * e @ _C_BEND @ e
-        grad[0, b] = 2.0 * f * _C_BEND @ e
-        hess[0, b, b] = 2.0 * f * _C_BEND
-    val[1] += (eps[3] * eps[4] - eps[2] * eps[5]) / l0
-    grad[1, 2:6] = np.array([-eps[5], eps[4], eps[3], -eps[2]]) / l0
-    hess[1, 3, 4] = hess[1, 4, 3] = 1.0 / l0
-    hess[1, 2, 5] = hess[1, 5, 2] = -1.0 / l0
+        e = eps[..., b]
+        ce = e @ _C_BEND
+        val[..., 0] += f * np.einsum("...i,...i->...", ce, e)
+        grad[..., 0, b] = 2.0 * f[..., None] * ce
+        hess[..., 0, b, b] = 2.0 * f[..., None, None] * _C_BEND
+    val[..., 1] += (eps[..., 3] * eps[..., 4] - eps[..., 2] * eps[..., 5]) / l0
+    grad[..., 1, 2:6] = np.stack([-eps[..., 5], eps[..., 4], eps[..., 3], -eps[..., 2]],
+                                 axis=-1) / l0[..., None]
+    hess[..., 1, 3, 4] = hess[..., 1, 4, 3] = 1.0 / l0
+    hess[..., 1, 2, 5] = hess[..., 1, 5, 2] = -1.0 / l0
     return ScalarMap(val, grad, hess)
 
 
-def strain_map(q: np.ndarray, l0: float, second_order: bool) -> ScalarMap:
+def strain_map(q: np.ndarray, l0, second_order: bool) -> ScalarMap:
     """ε(q) or ε*(q) with derivatives (chain rule through :func:`second_order_terms`)."""
     m = first_order_map(q, l0)
     if not second_order:
         return m
     s = second_order_terms(m.value, l0)
     grad = s.grad @ m.grad
-    hess = np.einsum("ij,jab->iab", s.grad, m.hess) \
-        + np.einsum("ijk,ja,kb->iab", s.hess, m.grad, m.grad)
+    hess = np.einsum("...ij,...jab->...iab", s.grad, m.hess) \
+        + np.einsum("...ijk,...ja,...kb->...iab", s.hess, m.grad, m.grad)
     return ScalarMap(s.value, grad, hess)

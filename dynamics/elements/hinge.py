@@ -23,23 +23,26 @@ from dynamics.rotations import frame_from_axis
 
 
 def _hinge_map(q: np.ndarray) -> ScalarMap:
-    """The hinge strains ε(q) and their derivatives.
+    """The hinge strains ε(q) and their derivatives (leading batch axes allowed).
 
     q = (e_z^p·e_y^q, e_y^p·e_z^q, e_y^p·e_y^q, e_z^p·e_z^q, e_z^p·e_x^q, e_y^p·e_x^q).
     """
-    y, x = q[0] - q[1], q[2] + q[3]
+    q = np.asarray(q, float)
+    batch = q.shape[:-1]
+    y, x = q[..., 0] - q[..., 1], q[..., 2] + q[..., 3]
     r2 = x * x + y * y
-    if not r2 > 0.0:
+    if not np.all(r2 > 0.0):
         raise ModelError("hinge: the angle is undefined (hinge axes perpendicular)")
-    val = np.array([np.arctan2(y, x), -q[4], q[5]])
-    grad = np.zeros((3, 6))
+    val = np.stack([np.arctan2(y, x), -q[..., 4], q[..., 5]], axis=-1)
+    grad = np.zeros((*batch, 3, 6))
     dy, dx = np.array([1.0, -1.0, 0, 0, 0, 0]), np.array([0, 0, 1.0, 1.0, 0, 0])
-    grad[0] = (x * dy - y * dx) / r2
-    grad[1, 4], grad[2, 5] = -1.0, 1.0
-    hess = np.zeros((3, 6, 6))
+    grad[..., 0, :] = (x[..., None] * dy - y[..., None] * dx) / r2[..., None]
+    grad[..., 1, 4], grad[..., 2, 5] = -1.0, 1.0
+    hess = np.zeros((*batch, 3, 6, 6))
     hyy, hxx, hxy = -2 * x * y / r2**2, 2 * x * y / r2**2, (y * y - x * x) / r2**2
-    hess[0] = hyy * np.outer(dy, dy) + hxx * np.outer(dx, dx) \
-        + hxy * (np.outer(dx, dy) + np.outer(dy, dx))
+    hess[..., 0, :, :] = hyy[..., None, None] * np.outer(dy, dy) \
+        + hxx[..., None, None] * np.outer(dx, dx) \
+        + hxy[..., None, None] * (np.outer(dx, dy) + np.outer(dy, dx))
     return ScalarMap(val, grad, hess)
 
 

@@ -1,0 +1,189 @@
+"""Vectorized kinematics of many elements of one kind (the fast path of the assembly).
+
+Elements whose strains are the same scalar map of the same dot-product primitives
+(:mod:`dynamics.elements.kinematics`) differ only by constants: the body vectors c
+(columns of their R0) and l0.  A :class:`StrainGroup` evaluates the strains g, the
+Jacobians D = ∂g/∂x and the weighted Hessians Σ_i s_i ∂²g_i/∂x² of all of them at
+once, with a leading element axis, instead of one Python call per element.  It uses
+the very same scalar maps (:func:`~dynamics.elements.beam_strains.strain_map`,
+the hinge map) as the per-element methods, so both paths agree to rounding
+(``tests/dynamics/test_fast_paths.py``).
+
+Groups cover the deformations ε (Eq. 14b) of every two-node element (beam, rigid
+beam, superelement; the superelement's η̄ strains are linear and handled by the
+assembly) and the hinge strains.  Any other element is evaluated per element.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dynamics.elements.base import NODE_SIZE
+from dynamics.elements.beam_strains import strain_map
+from dynamics.elements.hinge import Hinge, _hinge_map
+from dynamics.elements.kinematics import BodyVector, Chord, DotProducts
+from dynamics.elements.superelement import Superelement
+from dynamics.elements.two_node import TwoNodeElement
+
+#: Coordinates of the two nodes of a two-node element, x_e[:14].
+N_NODAL = 2 * NODE_SIZE
+
+
+class BatchedDotProducts:
+    """The primitives of :class:`DotProducts` for n elements with equal structure.
+
+    Args:
+        prims: one DotProducts per element; same vectors (up to the constants c) and
+            pairs, all vectors on the first ``n_x`` coordinates.
+        n_x: coordinates per element used by the primitives.
+    """
+
+    def __init__(self, prims: list[DotProducts], n_x: int):
+        first = prims[0]
+        self.n_x = n_x
+        self.pi, self.pj = first._pi, first._pj
+        self.n_v = len(first.vectors)
+        self.body = first._body
+        self.lam_index = first._lam_index
+        self.chords = [(k, first.vectors[k]) for k in first._chord]
+        self.H = np.stack([p._H for p in prims])            # (n, n_body, 3, 4, 4)
+        self.jac0 = np.broadcast_to(
+            DotProducts(first.vectors, first.pairs, n_x)._jac0, (len(prims), self.n_v, 3, n_x))
+        k = len(self.pi)
+        self.Ai = np.zeros((k, self.n_v))
+        self.Aj = np.zeros((k, self.n_v))
+        self.Ai[np.arange(k), self.pi] = 1.0
+        self.Aj[np.arange(k), self.pj] = 1.0
+
+    def vectors_at(self, X: np.ndarray):
+        """Values (n, n_v, 3) and Jacobians (n, n_v, 3, n_x) of every vector."""
+        n = X.shape[0]
+        vals = np.empty((n, self.n_v, 3))
+        lams = X[:, self.lam_index]                            # (n, n_body, 4)
+        jl = np.einsum("evijk,evk->evij", self.H, lams)
+        vals[:, self.body] = 0.5 * np.einsum("evij,evj->evi", jl, lams)
+        for k, v in self.chords:
+            sq, sp = NODE_SIZE * v.q, NODE_SIZE * v.p
+            vals[:, k] = X[:, sq:sq + 3] - X[:, sp:sp + 3]
+        jacs = self.jac0.copy()
+        for m, k in enumerate(self.body):
+            jacs[:, k, :, self.lam_index[m]] = jl[:, m].transpose(2, 0, 1)
+        return vals, jacs
+
+    def evaluate(self, X: np.ndarray):
+        """Q (n, k), Q = ∂q/∂x (n, k, n_x), and the vectors for the Hessian."""
+        vals, jacs = self.vectors_at(X)
+        vi, vj = vals[:, self.pi], vals[:, self.pj]
+        q = np.einsum("eki,eki->ek", vi, vj)
+        Q = np.einsum("eki,ekix->ekx", vj, jacs[:, self.pi]) \
+            + np.einsum("eki,ekix->ekx", vi, jacs[:, self.pj])
+        return q, Q, (vals, jacs)
+
+    def weighted_hessian(self, cache, W: np.ndarray) -> np.ndarray:
+        """Σ_k W_ek ∂²q_k/∂x² per element, (n, n_x, n_x)."""
+        vals, jacs = cache
+        cross = np.einsum("ek,ekix,ekiy->exy", W, jacs[:, self.pi], jacs[:, self.pj])
+        out = cross + cross.transpose(0, 2, 1)
+        partner = np.einsum("kv,ek,eki->evi", self.Ai, W, vals[:, self.pj]) \
+            + np.einsum("kv,ek,eki->evi", self.Aj, W, vals[:, self.pi])
+        blocks = np.einsum("evi,evijk->evjk", partner[:, self.body], self.H)
+        for m in range(len(self.body)):
+            idx = self.lam_index[m]
+            out[:, idx[:, None], idx[None, :]] += blocks[:, m]
+        return out
+
+
+@dataclass
+class GroupEvaluation:
+    """Strains, Jacobians and the pieces for weighted Hessians of one group at one state."""
+
+    g: np.ndarray          # (n, n_s)
+    J: np.ndarray          # (n, n_s, n_x)
+    _group: StrainGroup
+    _map: object
+    _Q: np.ndarray
+    _cache: tuple
+
+    def hessian(self, S: np.ndarray) -> np.ndarray:
+        """Σ_i S_ei ∂²g_i/∂x² per element, (n, n_x, n_x) (cf. :func:`chain`)."""
+        W = np.einsum("ei,eik->ek", S, self._map.grad)
+        outer = np.einsum("eka,ekl,elb->eab", self._Q,
+                          np.einsum("ei,eikl->ekl", S, self._map.hess), self._Q)
+        return self._group.prims.weighted_hessian(self._cache, W) + outer
+
+
+class StrainGroup:
+    """Elements of one kind whose strains (or deformations ε) are evaluated together.
+
+    Attributes:
+        members: model element indices.
+        n_s: strains per element covered by the group (6 for ε, 3 for a hinge).
+        n_x: element coordinates used (the two nodes: 14).
+    """
+
+    n_x = N_NODAL
+
+    def __init__(self, kind: tuple, members: list[int], elements: list):
+        self.kind = kind
+        self.members = list(members)
+        self.prims = BatchedDotProducts([e._prims for e in elements], self.n_x)
+        if kind[0] == "two-node":
+            self.n_s = 6
+            l0 = np.array([e.l0 for e in elements])
+            second = kind[1]
+            self._phi = lambda q: strain_map(q, l0, second)
+        else:
+            self.n_s = 3
+            self._phi = _hinge_map
+
+    def evaluate(self, X: np.ndarray) -> GroupEvaluation:
+        """All members at once; X (n, ≥14) holds the element coordinates."""
+        q, Q, cache = self.prims.evaluate(X[:, :self.n_x])
+        m = self._phi(q)
+        return GroupEvaluation(m.value, m.grad @ Q, self, m, Q, cache)
+
+    def strains(self, X: np.ndarray) -> np.ndarray:
+        """G (n, n_s) only."""
+        q, _, _ = self.prims.evaluate(X[:, :self.n_x])
+        return self._phi(q).value
+
+
+def batch_kind(element) -> tuple | None:
+    """The group key of an element, or None if it must be evaluated on its own.
+
+    Only the library's own two-node elements and hinges qualify (a subclass that
+    overrides the kinematics falls back to the per-element path).
+    """
+    cls = type(element)
+    if isinstance(element, TwoNodeElement) and cls.strain_hessian in (
+            TwoNodeElement.strain_hessian, Superelement.strain_hessian) and \
+            cls.strain_jacobian in (TwoNodeElement.strain_jacobian,
+                                    Superelement.strain_jacobian) and \
+            cls.deformations is TwoNodeElement.deformations and \
+            cls._phi is TwoNodeElement._phi:
+        return ("two-node", bool(element.second_order))
+    if isinstance(element, Hinge) and cls.strain_hessian is Hinge.strain_hessian and \
+            cls.strain_jacobian is Hinge.strain_jacobian:
+        return ("hinge",)
+    return None
+
+
+def _is_simple(element) -> bool:
+    vectors = element._prims.vectors
+    return all(isinstance(v, Chord | BodyVector) for v in vectors)
+
+
+def strain_groups(elements) -> tuple[list[StrainGroup], list[int]]:
+    """Split elements into vectorizable groups and the rest (indices)."""
+    keys: dict[tuple, list[int]] = {}
+    rest = []
+    for e, el in enumerate(elements):
+        kind = batch_kind(el)
+        if kind is None or not _is_simple(el):
+            rest.append(e)
+        else:
+            keys.setdefault(kind, []).append(e)
+    groups = [StrainGroup(k, idx, [elements[e] for e in idx]) for k, idx in keys.items()]
+    return groups, rest

@@ -1,0 +1,180 @@
+"""Vectorized co-rotational inertia and gravity of many two-node elements (Eqs. 26-31, 35b).
+
+The same formulas as :class:`~dynamics.elements.corotational_mass.CorotationalInertia`
+and :class:`~dynamics.elements.corotational_gravity.CorotationalGravity`, evaluated
+for all beams and superelements of a model at once with a leading element axis.
+Elements with fewer η̄ than the largest are padded with zero rows and columns of M̄
+(their padded coordinates are a dummy zero slot), so one einsum serves all.
+
+Tangents for the Newton iteration matrix:
+
+* ∂h/∂q̇ is exact: h is a quadratic form in q̇ (Eq. 35b), so the central difference
+  with a unit-size step, (h(q̇ + e_j) − h(q̇ − e_j))/2, has no truncation error;
+* ∂f_g/∂q by central differences, all elements at once (each element's force
+  depends on its own coordinates only, so one batched call per local coordinate).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dynamics.elements.batched import BatchedDotProducts
+from dynamics.elements.beam import Beam
+from dynamics.elements.superelement import Superelement
+from dynamics.rotations import (
+    lambda_bar_matrices,
+    rotate_jacobians,
+    rotation_matrices,
+    rotation_rates,
+)
+
+_C = np.array([1.0, -1.0, -1.0, -1.0])
+_LP, _LQ = slice(3, 7), slice(10, 14)
+
+
+def has_corotational_inertia(element) -> bool:
+    """True for the library's beams and superelements (methods not overridden)."""
+    cls = type(element)
+    return isinstance(element, Beam | Superelement) and \
+        cls.mass_matrix in (Beam.mass_matrix, Superelement.mass_matrix) and \
+        cls.velocity_forces in (Beam.velocity_forces, Superelement.velocity_forces) and \
+        cls.gravity_force in (Beam.gravity_force, Superelement.gravity_force)
+
+
+def _average(X):
+    s = X[:, _LP] + X[:, _LQ]
+    n = np.linalg.norm(s, axis=1)
+    lam_r = s / n[:, None]
+    N = (np.eye(4) - lam_r[:, :, None] * lam_r[:, None, :]) / n[:, None, None]
+    return lam_r, N
+
+
+class InertiaGroup:
+    """Mass, velocity forces and gravity of n two-node elements.
+
+    Args:
+        elements: beams / superelements.
+        n_x: padded coordinate count 14 + max n_eta.
+    """
+
+    def __init__(self, elements, n_x: int):
+        n = len(elements)
+        self.n, self.n_x = n, n_x
+        m = n_x - 14
+        self.R0t = np.stack([e.inertia.R0.T for e in elements])
+        self.M_bar = np.zeros((n, 12 + m, 12 + m))
+        for k, e in enumerate(elements):
+            k_e = e.inertia.M_bar.shape[0]
+            self.M_bar[k, :k_e, :k_e] = e.inertia.M_bar
+        self.Mmm, self.Mme = self.M_bar[:, :12, :12], self.M_bar[:, :12, 12:]
+        self.Q = self.M_bar[:, :, 0:3] + self.M_bar[:, :, 6:9]
+        grav = [e.gravity for e in elements]
+        self.mass = np.array([gr.mass for gr in grav])
+        self.c0 = np.stack([gr.c0 for gr in grav])
+        self.L = grav[0]._L
+        self.offset = np.stack([gr._offset for gr in grav])
+        self.prims = BatchedDotProducts([gr._prims for gr in grav], 21)
+
+    # ------------------------------------------------------------------ inertia
+    def b_matrix(self, X):
+        """B of Eq. (29), (n, 12, 14), and T = R0ᵀ Rrᵀ."""
+        lam_r, _ = _average(X)
+        T = self.R0t @ rotation_matrices(lam_r).transpose(0, 2, 1)
+        B = np.zeros((self.n, 12, 14))
+        B[:, 0:3, 0:3] = B[:, 6:9, 7:10] = T
+        B[:, 3:6, _LP] = 2.0 * self.R0t @ lambda_bar_matrices(X[:, _LP])
+        B[:, 9:12, _LQ] = 2.0 * self.R0t @ lambda_bar_matrices(X[:, _LQ])
+        return B
+
+    def mass_matrices(self, X):
+        """M = [B; I]ᵀ M̄ [B; I] (Eq. 31), (n, n_x, n_x)."""
+        T = np.zeros((self.n, self.M_bar.shape[1], self.n_x))
+        T[:, :12, :14] = self.b_matrix(X)
+        T[:, 12:, 14:] = np.eye(self.n_x - 14)
+        return T.transpose(0, 2, 1) @ self.M_bar @ T
+
+    def _b_dot_and_star(self, X, Xd):
+        lam_r, N = _average(X)
+        lam_r_dot = np.einsum("nij,nj->ni", N, Xd[:, _LP] + Xd[:, _LQ])
+        Bd = np.zeros((self.n, 12, 14))
+        Bs = np.zeros((self.n, 12, 14))
+        Bd[:, 0:3, 0:3] = Bd[:, 6:9, 7:10] = \
+            self.R0t @ rotation_rates(lam_r, lam_r_dot).transpose(0, 2, 1)
+        conj = lam_r * _C
+        CN = _C[None, :, None] * N
+        for rows, r in ((slice(0, 3), slice(0, 3)), (slice(6, 9), slice(7, 10))):
+            blk = self.R0t @ rotate_jacobians(conj, Xd[:, r]) @ CN
+            Bs[:, rows, _LP] = Bs[:, rows, _LQ] = blk
+        for rows, cols in ((slice(3, 6), _LP), (slice(9, 12), _LQ)):
+            blk = 2.0 * self.R0t @ lambda_bar_matrices(Xd[:, cols])
+            Bd[:, rows, cols] = blk
+            Bs[:, rows, cols] = -blk
+        return Bd, Bs
+
+    def velocity_forces(self, X, Xd):
+        """H of Eq. (35b), (n, n_x)."""
+        B = self.b_matrix(X)
+        Bd, Bs = self._b_dot_and_star(X, Xd)
+        xd = Xd[:, :14]
+        p = np.einsum("nij,nj->ni", self.Mmm, np.einsum("nij,nj->ni", B, xd)) \
+            + np.einsum("nij,nj->ni", self.Mme, Xd[:, 14:])
+        bdx = np.einsum("nij,nj->ni", Bd, xd)
+        mb = np.einsum("nij,nj->ni", self.Mmm, bdx)
+        h = np.empty((self.n, self.n_x))
+        h[:, :14] = np.einsum("nij,ni->nj", Bd - Bs, p) + np.einsum("nij,ni->nj", B, mb)
+        h[:, 14:] = np.einsum("nij,ni->nj", self.Mme, bdx)
+        return h
+
+    def velocity_tangent(self, X, Xd):
+        """∂h/∂q̇ (n, n_x, n_x), exact (unit-step central differences of a quadratic)."""
+        out = np.empty((self.n, self.n_x, self.n_x))
+        step = max(1.0, float(np.abs(Xd).max(initial=0.0)))
+        for j in range(self.n_x):
+            d = np.zeros_like(Xd)
+            d[:, j] = step
+            out[:, :, j] = (self.velocity_forces(X, Xd + d)
+                            - self.velocity_forces(X, Xd - d)) / (2.0 * step)
+        return out
+
+    # ------------------------------------------------------------------ gravity
+    def gravity_forces(self, X, g):
+        """Conservative gravity f = −∂V/∂x (corotational_gravity), (n, n_x)."""
+        n = self.n
+        lam_r, N = _average(X)
+        Xa = np.zeros((n, 21))
+        Xa[:, :14] = X[:, :14]
+        Xa[:, 17:21] = lam_r
+        q, Qa, _ = self.prims.evaluate(Xa)
+        mu = q @ self.L.T + self.offset
+        dmu = np.einsum("ik,nkx->nix", self.L, Qa)
+        dmu_x = np.zeros((n, 12, self.n_x))
+        dmu_x[:, :, :14] = dmu[:, :, :14]
+        lam_part = dmu[:, :, 17:21] @ N
+        dmu_x[:, :, _LP] += lam_part
+        dmu_x[:, :, _LQ] += lam_part
+        Q12, Qe = self.Q[:, :12], self.Q[:, 12:]
+        w = self.c0 + np.einsum("nia,ni->na", Q12, mu) + np.einsum("nia,ni->na", Qe, X[:, 14:])
+        dw = np.einsum("nia,nix->nax", Q12, dmu_x)
+        dw[:, :, 14:] += Qe.transpose(0, 2, 1)
+        g = np.asarray(g, float)
+        Rt = rotation_matrices(lam_r).transpose(0, 2, 1)
+        t_g = np.einsum("nij,nj->ni", self.R0t @ Rt, np.broadcast_to(g, (n, 3)))
+        dt = self.R0t @ rotate_jacobians(lam_r * _C, np.broadcast_to(g, (n, 3))) \
+            @ (_C[None, :, None] * N)
+        f = np.einsum("nax,na->nx", dw, t_g)
+        f[:, :3] += self.mass[:, None] * g
+        dtw = np.einsum("nai,na->ni", dt, w)
+        f[:, _LP] += dtw
+        f[:, _LQ] += dtw
+        return f
+
+    def gravity_tangent(self, X, g, rel_step: float):
+        """∂f_g/∂x (n, n_x, n_x) by central differences, all elements at once."""
+        out = np.empty((self.n, self.n_x, self.n_x))
+        step = rel_step * np.maximum(1.0, np.abs(X).max(axis=1))
+        for j in range(self.n_x):
+            d = np.zeros_like(X)
+            d[:, j] = step
+            out[:, :, j] = (self.gravity_forces(X + d, g)
+                            - self.gravity_forces(X - d, g)) / (2.0 * step[:, None])
+        return out

@@ -1,0 +1,83 @@
+"""The vectorized assembly (dynamics.evaluation) gives the reference per-element numbers.
+
+Every global quantity the analyses use is evaluated on both paths at a random,
+non-trivial state (positions, Euler parameters off the unit sphere, η̄, velocities,
+multipliers) and compared relative to its own size: they are the same sums in a
+different order, so they agree to ~1e-15 relative; 1e-12 leaves room for rounding.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from flexure_models import flexure_model
+from mechanism_model import cross_hinge_model
+
+from dynamics.assembly import Assembly, LoadState
+from dynamics.model import CosinePulse
+
+TOL = 1e-12
+
+
+def _models():
+    beam, _ = flexure_model("beam", moment=0.3)
+    beam = dataclasses.replace(beam, gravity=np.array([0.0, 0.0, -9.81]))
+    mech, _ = cross_hinge_model(0.5, 9.81, CosinePulse(0.1))
+    return {"flexure-beam": beam, "flexure-se-cw": flexure_model("se-cw", moment=0.3)[0],
+            "cross-hinge": mech}
+
+
+MODELS = _models()
+
+
+def _state(asm, seed):
+    rng = np.random.default_rng(seed)
+    q = asm.q0 + 1e-2 * rng.normal(size=asm.n_q)
+    return q, rng.normal(size=asm.n_q), rng.normal(size=asm.n_q), rng.normal(size=asm.n_c)
+
+
+def _close(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape
+    assert np.abs(a - b).max(initial=0.0) <= TOL * max(np.abs(b).max(initial=0.0), 1e-300)
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_static_system_matches_reference(name):
+    """Residual, tangent (with load terms), constraints and C: vectorized = per element."""
+    fast, ref = Assembly(MODELS[name]), Assembly(MODELS[name], vectorized=False)
+    q, _, _, mu = _state(ref, 1)
+    loads = LoadState.static(ref.model, 0.7)
+    a, b = fast.static_system(q, mu, loads), ref.static_system(q, mu, loads)
+    for field in ("residual", "tangent", "constraints", "jacobian"):
+        _close(getattr(a, field), getattr(b, field))
+    r, c = fast.residual(q, mu, loads)
+    _close(r, b.residual)
+    _close(c, b.constraints)
+    _close(fast.constraints(q, loads), ref.constraints(q, loads))
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_inertia_matches_reference(name):
+    """M, h, M q̈ + h, ∂h/∂q̇ and gravity: vectorized = per element."""
+    fast, ref = Assembly(MODELS[name]), Assembly(MODELS[name], vectorized=False)
+    q, v, acc, _ = _state(ref, 2)
+    _close(fast.mass(q), ref.mass(q))
+    _close(fast.velocity_forces(q, v), ref.velocity_forces(q, v))
+    _close(fast.inertia_forces(q, v, acc), ref.mass(q) @ acc + ref.velocity_forces(q, v))
+    loads = LoadState.at_time(ref.model, 0.03)
+    _close(fast.external_force(q, loads), ref.external_force(q, loads))
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_fast_tangents_match_reference_differences(name):
+    """∂h/∂q̇ (exact on the fast path) and the gravity tangent agree with the reference
+    finite differences to their truncation and rounding error (step 1e-7: rounding
+    ~1e-16 |f| / 1e-7 ≈ 1e-9 |f|, relative to a tangent ~1e-3 |f| here)."""
+    fast, ref = Assembly(MODELS[name]), Assembly(MODELS[name], vectorized=False)
+    q, v, _, _ = _state(ref, 3)
+    a, b = fast.velocity_tangent(q, v), ref.velocity_tangent(q, v)
+    assert np.abs(a - b).max() <= 1e-7 * np.abs(b).max()
+    loads = LoadState.at_time(ref.model, 0.03)
+    a, b = fast.external_tangent(q, loads), ref.external_tangent(q, loads)
+    assert np.abs(a - b).max() <= 1e-5 * max(np.abs(b).max(), 1e-300)
