@@ -73,10 +73,22 @@ def _scalar_type(hint):
     return str
 
 
+def _summary(name: str) -> str:
+    doc = inspect.getdoc(importlib.import_module(f"meshes.{name}")) or ""
+    return doc.splitlines()[0] if doc else ""
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    usage = f"usage: python -m meshes {{{','.join(GEOMETRIES)}}} --out FILE [--param value ...]"
+    if argv and argv[0] in ("-h", "--help"):
+        lines = [usage, "", "geometries (python -m meshes NAME --help for the parameters):"]
+        lines += [f"  {name:<14} {_summary(name)}" for name in GEOMETRIES]
+        sys.stdout.write("\n".join(lines) + "\n")
+        return 0
     if not argv or argv[0] not in GEOMETRIES:
-        sys.stderr.write(f"usage: python -m meshes {{{','.join(GEOMETRIES)}}} --out FILE ...\n")
+        bad = f"error: unknown geometry {argv[0]!r}\n" if argv else ""
+        sys.stderr.write(f"{bad}{usage}\n")
         return 2
     name, rest = argv[0], argv[1:]
     build = importlib.import_module(f"meshes.{name}").build
