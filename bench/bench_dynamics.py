@@ -1,33 +1,176 @@
-"""Benchmark of `dynamics`: the Sect. 5.1 flexure sweep (beams, SE-C, SE-CW) and a transient.
+"""Speed benchmark of `dynamics` (issue 4, "How fast"): element kinds, the 60-DOF mechanism.
 
-Run:  .venv/bin/python bench/bench_dynamics.py [--steps 20] [--out bench/out]
+Run:  .venv/bin/python bench/bench_dynamics.py [--reference] [--t-end 0.4] [--accuracy]
+      .venv/bin/python bench/bench_dynamics.py --flexure [--steps 20] [--out bench/out]
 
-Reports DOF counts, the first four frequencies at 0° and ±40°, wall times and writes
-PNG plots of frequency vs deflection (Fig. 10 style).  Beam-theory superelements stand
-in for the reduced ones (tests/dynamics/beam_superelement.py), so SE-C equals the beam
-model up to the strain definition; warping coordinates use dummy stiffness.
+One run measures, on one core (BLAS threads are set to 1 before NumPy is imported):
+
+1. the cost of one residual and one tangent evaluation per element kind, per-element
+   reference methods vs the vectorized group evaluation (cost per element);
+2. the same for the whole Sect. 5.3 mechanism (tests/dynamics/mechanism_model.py:
+   Table 2 nodes, two SE-CW flexures of four superelements, the component with six
+   normal modes, rigid beams 2-5, 4-5, 6-7, m = 0.01 kg, spherical joint at node 5);
+3. the 61-point eigenfrequency sweep M = ±0.6 N·m in 0.02 N·m steps (Newton
+   continuation), no gravity (as in the paper);
+4. the 0.4 s time response to the Eq. (40) moment (T = 0.1 s, M_max = 0.5 N·m) with
+   gravity, from the undeformed configuration.
+
+Targets: sweep < 5 s, time response < 30 s.  ``--reference`` repeats 2-3 and a 0.02 s
+slice of 4 with the per-element reference assembly and prints ratios; ``--accuracy``
+repeats 4 with 10× tighter tolerances and prints the differences.  The superelement
+data are beam theory (tests/dynamics/beam_superelement.py), not reduced FE files.
+``--flexure`` runs the older Sect. 5.1 flexure sweeps and transients with plots.
 """
 
-import argparse
-import dataclasses
-import sys
-import time
-from pathlib import Path
+import os
 
-import numpy as np
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import dataclasses  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "dynamics"))
 
-from flexure_models import flexure_model
+from flexure_models import flexure_model  # noqa: E402
+from mechanism_model import cross_hinge_model  # noqa: E402
 
-from dynamics.analyses.eigen import eigen_sweep
-from dynamics.analyses.transient import TransientSettings, solve_transient
-from dynamics.assembly import Assembly
-from dynamics.model import CosinePulse
-from dynamics.plotting import plot_sweep, plot_time_history
+from dynamics.analyses.eigen import eigen_sweep  # noqa: E402
+from dynamics.analyses.transient import TransientSettings, solve_transient  # noqa: E402
+from dynamics.assembly import Assembly, LoadState  # noqa: E402
+from dynamics.model import CosinePulse  # noqa: E402
+from dynamics.plotting import plot_sweep, plot_time_history  # noqa: E402
+
+#: Node 7 (the mass) z coordinate in q: node index 6.
+Z7 = 7 * 6 + 2
 
 
-def sweep(kind: str, steps: int, out: Path):
+def timed(fun, min_time: float = 0.2) -> float:
+    """Mean wall time of fun() [s], repeated for at least ``min_time``."""
+    fun()
+    n, t0 = 0, time.perf_counter()
+    while True:
+        fun()
+        n += 1
+        wall = time.perf_counter() - t0
+        if wall >= min_time:
+            return wall / n
+
+
+def _row(name, ref, fast):
+    ratio = f"{ref / fast:7.1f}x" if ref and fast else "      -"
+    ref_s = f"{ref * 1e6:10.1f}" if ref else "         -"
+    print(f"  {name:34s} {ref_s} {fast * 1e6:10.1f} {ratio}")
+
+
+def element_costs(asm: Assembly) -> None:
+    """Per element kind: reference methods vs vectorized group cost per element [µs]."""
+    print("\n1. one evaluation per element [µs]: reference (per element) vs vectorized "
+          "(group of the mechanism / members)")
+    print(f"  {'element kind':34s} {'reference':>10s} {'vectorized':>10s}   ratio")
+    rng = np.random.default_rng(0)
+    q = asm.q0 + 1e-3 * rng.normal(size=asm.n_q)
+    v = rng.normal(size=asm.n_q)
+    g = np.array([0.0, 0.0, -9.81])
+    els = [e.element for e in asm.model.elements]
+    fast = asm.fast
+    for grp, cols in zip(fast.groups, fast.group_cols, strict=True):
+        X = q[cols]
+        S = rng.normal(size=(len(grp.members), grp.n_s))
+        n = len(grp.members)
+        e = grp.members[0]
+        x = q[asm.dofs[e]]
+        s = np.zeros(els[e].n_strain)
+        s[:grp.n_s] = S[0]
+        label = f"{type(els[e]).__name__} ({n} in group)" if grp.kind[0] == "hinge" else \
+            f"two-node ε, {n} in group"
+        _row(f"{label}: g, D", timed(lambda el=els[e], x=x: (el.strains(x),
+                                                             el.strain_jacobian(x))),
+             timed(lambda X=X, grp=grp: grp.evaluate(X)) / n)
+        _row("   + Σ s ∂²g", timed(lambda el=els[e], x=x, s=s: (
+            el.strains(x), el.strain_jacobian(x), el.strain_hessian(x, s))),
+            timed(lambda X=X, grp=grp, S=S: grp.evaluate(X).hessian(S)) / n)
+    inert = asm.fast_inertia
+    if inert.group is not None:
+        n = inert.group.n
+        X, V, A = inert._gather(q, v, v)
+        members = [e for e, el in enumerate(els) if not any(e == r[0] for r in inert.rest)]
+        for e in (members[0], members[-1]):
+            el, d = els[e], asm.dofs[e]
+            name = f"{type(el).__name__} n_eta={el.n_eta}"
+            _row(f"{name}: M a + h", timed(lambda el=el, d=d: el.mass_matrix(q[d]) @ v[d]
+                                           + el.velocity_forces(q[d], v[d])),
+                 timed(lambda: np.einsum("nij,nj->ni", inert.group.mass_matrices(X), A)
+                       + inert.group.velocity_forces(X, V)) / n)
+            _row("   gravity force", timed(lambda el=el, d=d: el.gravity_force(q[d], g)),
+                 timed(lambda: inert.group.gravity_forces(X, g)) / n)
+    for _, el, d in inert.rest:
+        if el.n_strain == 0:
+            _row(f"{type(el).__name__}: M a + h (per element only)", 0.0,
+                 timed(lambda el=el, d=d: el.mass_matrix(q[d]) @ v[d]
+                       + el.velocity_forces(q[d], v[d])))
+
+
+def mechanism_costs(fast: Assembly, ref: Assembly | None) -> None:
+    """Whole-model evaluations [µs], reference vs vectorized."""
+    print(f"\n2. Sect. 5.3 mechanism ({fast.n_q} coordinates, {len(fast.free)} free, "
+          f"{fast.n_c} constraints) [µs]")
+    print(f"  {'evaluation':34s} {'reference':>10s} {'vectorized':>10s}   ratio")
+    rng = np.random.default_rng(1)
+    q = fast.q0 + 1e-3 * rng.normal(size=fast.n_q)
+    v, mu = rng.normal(size=fast.n_q), rng.normal(size=fast.n_c)
+    loads = LoadState.at_time(fast.model, 0.05)
+    cases = {
+        "residual + tangent (static_system)": lambda a: a.static_system(q, mu, loads, False),
+        "residual only": lambda a: a.residual(q, mu, loads),
+        "M q̈ + h": lambda a: a.inertia_forces(q, v, v),
+        "mass matrix": lambda a: a.mass(q),
+        "gravity force": lambda a: a.external_force(q, loads),
+        "gravity tangent (differences)": lambda a: a.external_tangent(q, loads),
+        "∂h/∂q̇": lambda a: a.velocity_tangent(q, v),
+    }
+    for name, fun in cases.items():
+        _row(name, timed(lambda fun=fun: fun(ref)) if ref is not None else 0.0,
+             timed(lambda fun=fun: fun(fast)))
+
+
+def sweep(asm: Assembly, hinge: int, label: str):
+    """61 equilibria M = 0, ±0.02 … ±0.6 N·m and six frequencies at each [s]."""
+    t0 = time.perf_counter()
+    steps = np.arange(1, 31) / 30.0
+    out = {sign: eigen_sweep(asm, sign * steps, n_modes=6,
+                             parameter=lambda q: np.rad2deg(asm.strains(q)[hinge][0]),
+                             parameter_name="ϕ [deg]") for sign in (1, -1)}
+    wall = time.perf_counter() - t0
+    iters = sum(out[s].static.iterations for s in out)
+    print(f"  {label:10s}: 61 equilibria, {iters} Newton iterations, {wall:6.2f} s wall; "
+          f"ϕ(±0.6 N·m) = {out[1].parameter[-1]:+.2f}° / {out[-1].parameter[-1]:+.2f}°")
+    for s in (1, -1):
+        print(f"              f1..f6 at {out[s].parameter[-1]:+6.1f}°: "
+              + " ".join(f"{x:8.3f}" for x in out[s].frequencies(6)[-1]) + " Hz")
+    return wall, out
+
+
+def transient(asm: Assembly, hinge: int, t_end: float, label: str, tighten: float = 1.0):
+    """Eq. (40) actuation with gravity from the undeformed state; returns (wall, result)."""
+    settings = TransientSettings(h0=1e-4, rtol=1e-4 / tighten, atol=1e-6 / tighten)
+    t0 = time.perf_counter()
+    r = solve_transient(asm, t_end, settings=settings)
+    wall = time.perf_counter() - t0
+    phi = np.rad2deg([asm.strains(q)[hinge][0] for q in r.q])
+    print(f"  {label:10s}: {r.message}, {wall:6.2f} s wall; ϕ max {phi.max():6.2f}°, "
+          f"z7(end) = {r.q[-1, Z7]:+.4e} m, max |c| = {r.constraint_violation.max():.1e}")
+    print(f"              counters {r.counters}")
+    return wall, r, phi
+
+
+# ------------------------------------------------ the Sect. 5.1 flexure (--flexure)
+def flexure_sweep(kind: str, steps: int, out: Path):
     model, hinge = flexure_model(kind, moment=0.4)
     asm = Assembly(model)
     t0 = time.perf_counter()
@@ -48,7 +191,7 @@ def sweep(kind: str, steps: int, out: Path):
               + " ".join(f"{x:8.2f}" for x in f[-1]) + " Hz")
 
 
-def transient(out: Path):
+def flexure_transient(out: Path):
     """Sect. 5.1 flexure (beams) released from rest under gravity along −z: 0.05 s."""
     model, _ = flexure_model("beam")
     model = dataclasses.replace(model, gravity=np.array([0.0, 0.0, -9.81]))
@@ -63,7 +206,7 @@ def transient(out: Path):
           f"max |c| = {r.constraint_violation.max():.1e}, z range [{z.min():.3e}, {z.max():.3e}] m")
 
 
-def actuated(out: Path, t_end: float = 0.15):
+def flexure_actuated(out: Path, t_end: float = 0.15):
     """Eq. (40) actuation M(t) = M_max/2 (1 − cos 2πt/T), T = 0.1 s, M_max = 0.5 N·m on the
     z-hinge of the Sect. 5.1 flexure (beams), with gravity along −z (cf. Sect. 5.3)."""
     model, hinge = flexure_model("beam", moment=0.5)
@@ -87,16 +230,52 @@ def actuated(out: Path, t_end: float = 0.15):
 
 def main(argv=None):
     p = argparse.ArgumentParser()
+    p.add_argument("--reference", action="store_true",
+                   help="also time the per-element reference assembly")
+    p.add_argument("--accuracy", action="store_true",
+                   help="repeat the time response with 10x tighter tolerances")
+    p.add_argument("--t-end", type=float, default=0.4)
+    p.add_argument("--flexure", action="store_true", help="the Sect. 5.1 flexure benchmark")
     p.add_argument("--steps", type=int, default=20)
     p.add_argument("--out", type=Path, default=Path("bench/out"))
-    p.add_argument("--skip-transient", action="store_true")
     a = p.parse_args(argv)
-    a.out.mkdir(parents=True, exist_ok=True)
-    for kind in ("beam", "se-c", "se-cw"):
-        sweep(kind, a.steps, a.out)
-    if not a.skip_transient:
-        transient(a.out)
-        actuated(a.out)
+    if a.flexure:
+        a.out.mkdir(parents=True, exist_ok=True)
+        for kind in ("beam", "se-c", "se-cw"):
+            flexure_sweep(kind, a.steps, a.out)
+        flexure_transient(a.out)
+        flexure_actuated(a.out)
+        return
+    model, hinge = cross_hinge_model(0.6)
+    fast = Assembly(model)
+    ref = Assembly(model, vectorized=False) if a.reference else None
+    moving, _ = cross_hinge_model(0.5, 9.81, CosinePulse(0.1))
+    element_costs(Assembly(moving))
+    mechanism_costs(Assembly(moving), Assembly(moving, vectorized=False))
+    print("\n3. eigenfrequency sweep, 61 points (target < 5 s)")
+    w_fast, s_fast = sweep(fast, hinge, "vectorized")
+    if ref is not None:
+        w_ref, s_ref = sweep(ref, hinge, "reference")
+        diff = max(np.abs(s_fast[s].frequencies(6) / s_ref[s].frequencies(6) - 1).max()
+                   for s in (1, -1))
+        print(f"  ratio {w_ref / w_fast:.1f}x; max relative frequency difference {diff:.1e}")
+    print(f"\n4. Eq. (40) time response with gravity, {a.t_end} s (target < 30 s)")
+    w_t, r_t, phi = transient(Assembly(moving), hinge, a.t_end, "vectorized")
+    if ref is not None:
+        slice_end = min(0.02, a.t_end)
+        w1, _, _ = transient(Assembly(moving), hinge, slice_end, "vect. 0.02")
+        w2, _, _ = transient(Assembly(moving, vectorized=False), hinge, slice_end,
+                             "ref. 0.02")
+        print(f"  ratio on the first {slice_end} s: {w2 / w1:.1f}x")
+    if a.accuracy:
+        _, r_tight, phi_t = transient(Assembly(moving), hinge, a.t_end, "tight/10", 10.0)
+        z = np.interp(r_tight.t, r_t.t, r_t.q[:, Z7])
+        ph = np.interp(r_tight.t, r_t.t, phi)
+        print(f"  vs tight: max |Δz7| = {np.abs(z - r_tight.q[:, Z7]).max():.2e} m "
+              f"(range {np.ptp(r_tight.q[:, Z7]):.2e} m), max |Δϕ| = "
+              f"{np.abs(ph - phi_t).max():.2e}°")
+    print(f"\nsummary: sweep {w_fast:.2f} s (target 5 s), time response {w_t:.2f} s "
+          f"(target 30 s)")
 
 
 if __name__ == "__main__":

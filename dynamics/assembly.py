@@ -285,6 +285,27 @@ class Assembly:
         K[rot, rot] += mu[:n, None]
         return StaticSystem(r, K, fast.constraint_values(q, kin.g, loads.prescribed), C)
 
+    def tangent(self, q: np.ndarray, mu: np.ndarray,
+                loads: LoadState) -> tuple[np.ndarray, np.ndarray]:
+        """(K, C): the tangent of ∇P + Cᵀμ without the −∂f/∂q terms, and C (full size).
+
+        What :meth:`static_system` returns with ``load_tangent=False``, without the
+        residual and the constraint values (for refreshing an iteration matrix).
+        """
+        if self.fast is None:
+            sys = self.static_system(q, mu, loads, load_tangent=False)
+            return sys.tangent, sys.jacobian
+        fast = self.fast
+        kin = fast.kinematics(q)
+        s = fast.stresses(kin.g, mu, loads.strain_loads)
+        K = fast.hessian_sum(kin, s)
+        if len(fast.elastic):
+            DE = kin.D[fast.elastic]
+            K += DE.T @ (fast.S_EE @ DE)
+        rot = fast.norm_rot
+        K[rot, rot] += mu[:len(rot), None]
+        return K, self._jacobian_rows(q, kin)
+
     def _jacobian_rows(self, q, kin) -> np.ndarray:
         rot = self.fast.norm_rot
         C = np.zeros((self.n_c, self.n_q))

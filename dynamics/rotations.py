@@ -227,9 +227,18 @@ def skews(a: np.ndarray) -> np.ndarray:
 
 def lambda_bar_matrices(lam: np.ndarray) -> np.ndarray:
     """Λ̄(λ) for many λ, (n, 4) -> (n, 3, 4)."""
-    l0, l1, l2, l3 = lam[:, 0], lam[:, 1], lam[:, 2], lam[:, 3]
-    return np.stack([np.stack([-l1, l0, l3, -l2], -1), np.stack([-l2, -l3, l0, l1], -1),
-                     np.stack([-l3, l2, -l1, l0], -1)], axis=1)
+    out = np.empty((lam.shape[0], 3, 4))
+    for row, (signs, cols) in enumerate(_LAMBDA_BAR_PATTERN):
+        out[:, row, :] = lam[:, cols] * signs
+    return out
+
+
+#: Λ̄ row k = signs * λ[cols] (from :func:`lambda_bar_matrix`).
+_LAMBDA_BAR_PATTERN = (
+    (np.array([-1.0, 1.0, 1.0, -1.0]), [1, 0, 3, 2]),
+    (np.array([-1.0, -1.0, 1.0, 1.0]), [2, 3, 0, 1]),
+    (np.array([-1.0, 1.0, -1.0, 1.0]), [3, 2, 1, 0]),
+)
 
 
 def rotate_jacobians(lam: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -237,7 +246,16 @@ def rotate_jacobians(lam: np.ndarray, a: np.ndarray) -> np.ndarray:
     l0, v = lam[:, 0], lam[:, 1:]
     va = np.einsum("ni,ni->n", v, a)
     out = np.empty((lam.shape[0], 3, 4))
-    out[:, :, 0] = l0[:, None] * a + np.cross(v, a)
+    out[:, :, 0] = l0[:, None] * a + _cross(v, a)
     out[:, :, 1:] = va[:, None, None] * np.eye(3) + v[:, :, None] * a[:, None, :] \
         - a[:, :, None] * v[:, None, :] - l0[:, None, None] * skews(a)
     return 2.0 * out
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a × b for (n, 3) arrays (cheaper than np.cross for small n)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out

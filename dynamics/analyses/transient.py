@@ -22,6 +22,17 @@ Step size: the local error of q is estimated as h² (β − 1/6) (q̈_{n+1} − 
 (Zienkiewicz & Xie 1991, for Newmark-type schemes), weighted by atol + rtol |q|;
 a step is accepted if its RMS is ≤ 1 and the next step is scaled by
 0.9 err^(−1/3) (within [0.2, 2]).  Non-convergence of Newton quarters the step.
+
+Newton iterations are *modified*: the parts of the iteration matrix (M, the analytic
+tangent K, C, and the small difference-quotient parts −∂f/∂q, ∂h/∂q̇) are evaluated
+at some state and kept; the matrix for the current h is recombined from them and
+LU-factorized only when h changes.  The parts are evaluated again when an iteration
+contracts slowly (increment > ``RATE_REFRESH`` × the previous one), after a step that
+needed more than ``ITER_REFRESH`` iterations, and before a failed step is retried;
+the difference-quotient parts only every ``FULL_REFRESH`` evaluations or on a retry.
+The iteration matrix only affects the convergence rate: the residual, the
+constraints and the convergence test are exact, so the solution is that of full
+Newton to the Newton tolerance.
 """
 
 from __future__ import annotations
@@ -41,11 +52,11 @@ logger = logging.getLogger(__name__)
 
 #: A Newton increment larger than this fraction of the previous one means slow
 #: contraction: the iteration matrix is evaluated again at the current iterate.
-RATE_REFRESH = 0.5
+RATE_REFRESH = 0.2
 #: A step that needed more Newton iterations than this refreshes M, K, C for the next.
 ITER_REFRESH = 3
 #: Cheap refreshes (M, K, C) between full ones (also −∂f/∂q and ∂h/∂q̇).
-FULL_REFRESH = 10
+FULL_REFRESH = 25
 
 
 @dataclass(frozen=True)
@@ -250,7 +261,7 @@ class _Integrator:
         """
         f, asm = self.asm.free, self.asm
         full = full or self._parts is None or self._since_full >= FULL_REFRESH
-        sys = asm.static_system(q, mu, loads, load_tangent=False)
+        K, C = asm.tangent(q, mu, loads)
         ff = np.ix_(f, f)
         if full:
             Ct = asm.velocity_tangent(q, v)[ff]
@@ -260,7 +271,7 @@ class _Integrator:
         else:
             Ct, Kf = self._parts[1], self._parts[3]
             self._since_full += 1
-        self._parts = (asm.mass(q)[ff], Ct, sys.tangent[ff], Kf, sys.jacobian[:, f])
+        self._parts = (asm.mass(q)[ff], Ct, K[ff], Kf, C[:, f])
         self._lu = None
         self.counters["n_jacobian"] += 1
 
@@ -346,8 +357,7 @@ class _Integrator:
             r, c = self._residual(q, v, acc, mu, loads)
             res_norm = float(np.linalg.norm(r))
             dq, dmu = self._solve(h, r, c)
-            if dq is not None and last is not None and not self._fresh and \
-                    np.linalg.norm(dq) > RATE_REFRESH * last:
+            if dq is not None and last is not None and np.linalg.norm(dq) > RATE_REFRESH * last:
                 self._jacobian(q, v, mu, loads, full=False)   # slow contraction: refresh
                 self._fresh = True
                 dq, dmu = self._solve(h, r, c)

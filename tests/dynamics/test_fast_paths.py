@@ -51,6 +51,10 @@ def test_static_system_matches_reference(name):
     a, b = fast.static_system(q, mu, loads), ref.static_system(q, mu, loads)
     for field in ("residual", "tangent", "constraints", "jacobian"):
         _close(getattr(a, field), getattr(b, field))
+    for asm in (fast, ref):
+        K, C = asm.tangent(q, mu, loads)
+        _close(K, ref.static_system(q, mu, loads, load_tangent=False).tangent)
+        _close(C, b.jacobian)
     r, c = fast.residual(q, mu, loads)
     _close(r, b.residual)
     _close(c, b.constraints)
