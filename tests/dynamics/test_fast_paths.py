@@ -85,3 +85,28 @@ def test_fast_tangents_match_reference_differences(name):
     loads = LoadState.at_time(ref.model, 0.03)
     a, b = fast.external_tangent(q, loads), ref.external_tangent(q, loads)
     assert np.abs(a - b).max() <= 1e-5 * max(np.abs(b).max(), 1e-300)
+
+
+def test_modified_newton_matches_full_newton(monkeypatch):
+    """The kept iteration matrix changes the convergence rate, not the solution: the
+    Eq. (40) response of the Sect. 5.1 flexure (beams, gravity) with modified Newton
+    equals the one with a fresh matrix at every iteration to the Newton tolerance."""
+    import dynamics.analyses.transient as tr
+
+    model, _ = flexure_model("beam", n=2, moment=0.5)
+    model = dataclasses.replace(
+        model, gravity=np.array([0.0, 0.0, -9.81]),
+        strain_loads=tuple(dataclasses.replace(s, time_function=CosinePulse(0.1))
+                           for s in model.strain_loads))
+    settings = tr.TransientSettings(h0=1e-4, rtol=1e-4, atol=1e-7, adaptive=False)
+    modified = tr.solve_transient(Assembly(model), 0.01, settings=settings)
+    monkeypatch.setattr(tr, "RATE_REFRESH", 0.0)     # refresh at every iteration
+    monkeypatch.setattr(tr, "FULL_REFRESH", 0)
+    full = tr.solve_transient(Assembly(model), 0.01, settings=settings)
+    assert modified.success and full.success
+    assert modified.counters["n_jacobian"] < full.counters["n_jacobian"] / 2
+    z = 7 * 3 + 2
+    sag = np.abs(full.q[:, z] - full.q[0, z]).max()
+    assert sag > 1e-5
+    assert np.abs(modified.q[:, z] - full.q[:, z]).max() < 1e-9 * max(sag, 1.0)
+    assert np.abs(modified.q - full.q).max() < 1e-8
