@@ -54,9 +54,11 @@ logger = logging.getLogger(__name__)
 #: contraction: the iteration matrix is evaluated again at the current iterate.
 RATE_REFRESH = 0.2
 #: A step that needed more Newton iterations than this refreshes M, K, C for the next.
-ITER_REFRESH = 3
+ITER_REFRESH = 6
 #: Cheap refreshes (M, K, C) between full ones (also −∂f/∂q and ∂h/∂q̇).
 FULL_REFRESH = 25
+#: Largest factor by which an accepted step may grow the next one.
+MAX_GROWTH = 2.0
 
 
 @dataclass(frozen=True)
@@ -225,7 +227,7 @@ class _Integrator:
                 state = new
                 hist.append(self._record(state))
                 if s.adaptive:
-                    h *= min(2.0, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / 3.0)))
+                    h *= min(MAX_GROWTH, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / 3.0)))
             h = min(h, s.h_max, t_end - state.t)
             if h < s.h_min and state.t < t_end * (1 - 1e-14):
                 return self._result(False, f"step size fell below h_min = {s.h_min:g} s "
