@@ -32,7 +32,9 @@ needed more than ``ITER_REFRESH`` iterations, and before a failed step is retrie
 the difference-quotient parts only every ``FULL_REFRESH`` evaluations or on a retry.
 The iteration matrix only affects the convergence rate: the residual, the
 constraints and the convergence test are exact, so the solution is that of full
-Newton to the Newton tolerance.
+Newton to the Newton tolerance.  The test uses the distance to the solution estimated
+from the contraction rate θ, θ/(1 − θ)·‖Δq‖ (Hairer & Wanner), which saves the last
+iteration of a fast-contracting sequence.
 """
 
 from __future__ import annotations
@@ -365,13 +367,14 @@ class _Integrator:
                 dq, dmu = self._solve(h, r, c)
             if dq is None:
                 break
+            rate = float(np.linalg.norm(dq)) / last if last else None
             last = float(np.linalg.norm(dq))
             q[f] += dq
             v[f] += gp * dq
             acc[f] += bp * dq
             mu += dmu
             w = self.s.atol + self.s.rtol * np.abs(q[f])
-            if np.sqrt(np.mean((dq / w) ** 2)) <= self.s.newton_tol and \
+            if _newton_error(np.sqrt(np.mean((dq / w) ** 2)), rate) <= self.s.newton_tol and \
                     np.abs(asm.constraints(q, loads)).max(initial=0.0) <= self.s.ctol:
                 converged = True
                 break
@@ -383,6 +386,18 @@ class _Integrator:
         w = self.s.atol + self.s.rtol * np.maximum(np.abs(q[f]), np.abs(st.q[f]))
         err = float(np.sqrt(np.mean((err_vec / w) ** 2))) if len(f) else 0.0
         return _State(t, q, v, acc, a_new, mu), report, err
+
+
+def _newton_error(increment: float, rate: float | None) -> float:
+    """Estimated distance to the Newton solution after a (weighted) increment.
+
+    θ/(1 − θ) × increment for a contraction rate θ < ½ (a linearly converging
+    iteration, Hairer & Wanner, Solving ODEs II, Sect. IV.8); the increment itself
+    without a rate estimate or when θ ≥ ½.
+    """
+    if rate is None or rate >= 0.5:
+        return increment
+    return rate / (1.0 - rate) * increment
 
 
 def mechanical_energy(asm: Assembly, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> float:
