@@ -1,0 +1,53 @@
+"""CSV output of the case and the numbers the page quotes."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from cases.mechanism.analyses import Response, Sweep
+from cases.mechanism.fullfe import FEState
+from cases.mechanism.parameters import PAPER_TABLE3, TABLE3_ANGLES
+
+
+def _write(path: Path, header: list[str], rows) -> Path:
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows(rows)
+    return path
+
+
+def sweep_csv(sweep: Sweep, path: Path) -> Path:
+    """M, ϕ and f1 … f6 of the superelement model at every equilibrium."""
+    header = ["M_N_m", "phi_deg"] + [f"f{k + 1}_Hz" for k in range(sweep.frequencies.shape[1])]
+    rows = ([f"{m:.4f}", f"{p:.6f}", *(f"{v:.6g}" for v in f)]
+            for m, p, f in zip(sweep.moment, sweep.phi, sweep.frequencies, strict=True))
+    return _write(path, header, rows)
+
+
+def fe_csv(states: list[FEState], path: Path) -> Path:
+    """M, ϕ, Newton iterations and f1 … f6 of the FE reference."""
+    header = ["M_N_m", "phi_deg", "newton_iterations"] + [f"f{k + 1}_Hz" for k in range(6)]
+    rows = ([f"{s.moment:.4f}", f"{s.phi:.6f}", s.iterations, *(f"{v:.6g}" for v in s.frequencies)]
+            for s in states)
+    return _write(path, header, rows)
+
+
+def response_csv(response: Response, path: Path) -> Path:
+    """t, M(t), ϕ(t), z7(t) of one time response."""
+    rows = ([f"{t:.7f}", f"{m:.6g}", f"{p:.6f}", f"{z:.6e}"]
+            for t, m, p, z in zip(response.t, response.moment, response.phi, response.z7,
+                                  strict=True))
+    return _write(path, ["t_s", "M_N_m", "phi_deg", "z7_m"], rows)
+
+
+def table3_csv(se: dict[float, float], fe: dict[float, float], path: Path) -> Path:
+    """Gravity sag of node 7 [m] at ϕ = 0, −30°, +30°: ours (SE, FE) and the paper's."""
+    rows = []
+    for k, a in enumerate(TABLE3_ANGLES):
+        rows.append([f"{a:+g}", f"{se[a]:.4e}", f"{fe.get(a, np.nan):.4e}",
+                     f"{PAPER_TABLE3['SE model'][k]:.3e}", f"{PAPER_TABLE3['FE-ANSYS'][k]:.3e}"])
+    return _write(path, ["phi_deg", "ours_SE_m", "ours_FE_m", "paper_SE_m", "paper_FE_m"], rows)

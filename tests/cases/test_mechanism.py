@@ -1,0 +1,81 @@
+"""Sect. 5.3 mechanism on coarse meshes: DOF count, ϕ = 0 frequencies and gravity sag vs FE.
+
+Physics checked (independent references in brackets):
+- the superelement model has 60 DOFs [Sect. 5.3];
+- its first three eigenfrequencies at ϕ = 0 equal those of the full solid FE model of the
+  whole mechanism on the same geometry [`cases.mechanism.fullfe`: DOLFINx solids, rigid faces,
+  no reduction];
+- the gravity sag of node 7 at ϕ = 0 equals the FE one [the same FE model];
+- the sag at ϕ = +30° differs from the one at −30° by far more than the solver tolerance
+  [the asymmetric layout of Sect. 5.3: the mirror image ϕ → −ϕ is not a symmetry];
+- the dominant frequency of an FFT of a pure sine is the sine's [analytic].
+"""
+
+import numpy as np
+import pytest
+
+from cases.mechanism.analyses import dominant_frequency, gravity_sag
+from cases.mechanism.model import build
+from cases.mechanism.parameters import COARSE, PAPER_DOFS
+from dynamics.analyses.eigen import solve_eigen
+
+
+@pytest.fixture(scope="module")
+def superelements(tmp_path_factory):
+    """SE-CW quarter (5 mm bricks) and SE-CF6 (6 mm tets) reduced once for the module."""
+    from cases.mechanism.superelements import superelements as reduce_both
+
+    return reduce_both(COARSE, tmp_path_factory.mktemp("mechanism"), lambda s: None)
+
+
+@pytest.fixture(scope="module")
+def fe(superelements):
+    """The full FE model of the mechanism: 4 × 2 × 4 Q2 flexures, 6 mm P2 component."""
+    from cases.mechanism.fullfe import MechanismFE, build_parts
+
+    return MechanismFE(build_parts(COARSE.fe_cells, superelements.component_mesh))
+
+
+@pytest.mark.petsc
+def test_sixty_dofs(superelements):
+    assert solve_eigen(build(superelements).model, n_modes=1).n_dof == PAPER_DOFS
+
+
+@pytest.mark.petsc
+def test_frequencies_at_zero_deflection_match_fe(superelements, fe):
+    """Modes 1–3 (in-plane swing, out-of-plane bending of the component, ...).
+
+    Tolerance 3 %: the SE-CW flexure is 1.3 % stiffer in mode 1 than the converged solid
+    (rigid interfaces every 10 mm stiffen the sheet's anticlastic bending, docs/cases/
+    flexure.md), and the coarse 4 × 2 × 4 FE flexure and the 5 mm quarter add ≲ 1 %.
+    """
+    from cases.mechanism.fullfe import frequencies
+    from reduce.nonlinear.model import Load
+
+    f_se = solve_eigen(build(superelements).model, n_modes=3).frequencies_hz
+    f_fe = frequencies(fe, np.zeros(fe.n), Load(), 3)
+    np.testing.assert_allclose(f_se, f_fe, rtol=3e-2)
+
+
+@pytest.mark.petsc
+def test_gravity_sag_at_zero_deflection_matches_fe(superelements, fe):
+    """Tolerance 3 %: the sag is the component's and flexures' out-of-plane compliance, which
+    the reduced models reproduce to about 1 % (mode 2 agrees to 0.1 %); the rest is mesh."""
+    from cases.mechanism.fullfe import sag_at
+
+    sag_se = gravity_sag(superelements, 0.0)
+    assert sag_se < 0.0
+    assert sag_se == pytest.approx(sag_at(fe, 0.0), rel=3e-2)
+
+
+@pytest.mark.petsc
+def test_sag_is_asymmetric_in_phi(superelements):
+    """Newton converges to ~1e-10 relative, so 0.1 % is a resolved, physical difference."""
+    plus, minus = gravity_sag(superelements, 30.0), gravity_sag(superelements, -30.0)
+    assert abs(plus - minus) > 1e-3 * abs(plus)
+
+
+def test_dominant_frequency_of_a_sine():
+    t = np.sort(np.random.default_rng(1).uniform(0.0, 0.3, 3000))
+    z = 1e-4 * np.sin(2 * np.pi * 41.3 * t) + 3e-4 * t
+    assert dominant_frequency(t, z, 0.0) == pytest.approx(41.3, rel=5e-3)
