@@ -43,6 +43,11 @@ from mechanism_model import cross_hinge_model  # noqa: E402
 from dynamics.analyses.eigen import eigen_sweep  # noqa: E402
 from dynamics.analyses.transient import TransientSettings, solve_transient  # noqa: E402
 from dynamics.assembly import Assembly, LoadState  # noqa: E402
+from dynamics.elements.batched import StrainGroup, batch_kind  # noqa: E402
+from dynamics.elements.batched_inertia import (  # noqa: E402
+    InertiaGroup,
+    has_corotational_inertia,
+)
 from dynamics.model import CosinePulse  # noqa: E402
 from dynamics.plotting import plot_sweep, plot_time_history  # noqa: E402
 
@@ -68,52 +73,82 @@ def _row(name, ref, fast):
     print(f"  {name:34s} {ref_s} {fast * 1e6:10.1f} {ratio}")
 
 
-def element_costs(asm: Assembly) -> None:
-    """Per element kind: reference methods vs vectorized group cost per element [µs]."""
-    print("\n1. one evaluation per element [µs]: reference (per element) vs vectorized "
-          "(group of the mechanism / members)")
-    print(f"  {'element kind':34s} {'reference':>10s} {'vectorized':>10s}   ratio")
+def _kind_members(assemblies):
+    """{kind label: [(element, x_e)]} over the given assemblies (perturbed initial states)."""
     rng = np.random.default_rng(0)
-    q = asm.q0 + 1e-3 * rng.normal(size=asm.n_q)
-    v = rng.normal(size=asm.n_q)
+    out: dict[str, list] = {}
+    for asm in assemblies:
+        q = asm.q0 + 1e-3 * rng.normal(size=asm.n_q)
+        for entry, d in zip(asm.model.elements, asm.dofs, strict=True):
+            el = entry.element
+            label = type(el).__name__ + (f" n_eta={el.n_eta}" if el.n_eta else "")
+            out.setdefault(label, []).append((el, q[d]))
+    return out
+
+
+def _reference_costs(el, x, v, g):
+    """(residual, tangent) cost of one element with its own methods [s]."""
+    s = np.ones(el.n_strain)
+
+    def residual():
+        el.strain_jacobian(x).T @ (el.strains(x) + s)
+        el.mass_matrix(x) @ v + el.velocity_forces(x, v) - el.gravity_force(x, g)
+
+    def tangent():
+        residual()
+        el.strain_hessian(x, s)
+        el.mass_matrix(x)
+
+    return timed(residual), timed(tangent)
+
+
+def _vectorized_costs(members, v, g):
+    """(residual, tangent) cost per element of the vectorized groups [s], or None."""
+    els = [m[0] for m in members]
+    kind = batch_kind(els[0])
+    inertial = has_corotational_inertia(els[0])
+    if kind is None and not inertial:
+        return None
+    n = len(els)
+    X = np.array([m[1] for m in members])
+    grp = StrainGroup(kind, list(range(n)), els) if kind else None
+    S = np.ones((n, grp.n_s)) if grp else None
+    inert = InertiaGroup(els, X.shape[1]) if inertial else None
+    V = np.broadcast_to(v[:X.shape[1]], X.shape)
+
+    def residual(hessian=False):
+        if grp is not None:
+            ev = grp.evaluate(X)
+            np.einsum("eij,ei->ej", ev.J, ev.g + S)
+            if hessian:
+                ev.hessian(S)
+        if inert is not None:
+            np.einsum("nij,nj->ni", inert.mass_matrices(X), V)
+            inert.velocity_forces(X, V)
+            inert.gravity_forces(X, g)
+
+    return timed(residual) / n, timed(lambda: residual(True)) / n
+
+
+def element_costs(assemblies) -> None:
+    """Per element kind: one residual and one tangent evaluation [µs] per element."""
+    print("\n1. one evaluation per element [µs] (residual: g, Dᵀs, M a + h, gravity; tangent: "
+          "+ Σ s ∂²g, M); reference = the element's methods, vectorized = one group call for "
+          "all elements of the kind / their number")
+    print(f"  {'element kind (count)':34s} {'reference':>10s} {'vectorized':>10s}   ratio")
+    rng = np.random.default_rng(2)
     g = np.array([0.0, 0.0, -9.81])
-    els = [e.element for e in asm.model.elements]
-    fast = asm.fast
-    for grp, cols in zip(fast.groups, fast.group_cols, strict=True):
-        X = q[cols]
-        S = rng.normal(size=(len(grp.members), grp.n_s))
-        n = len(grp.members)
-        e = grp.members[0]
-        x = q[asm.dofs[e]]
-        s = np.zeros(els[e].n_strain)
-        s[:grp.n_s] = S[0]
-        label = f"{type(els[e]).__name__} ({n} in group)" if grp.kind[0] == "hinge" else \
-            f"two-node ε, {n} in group"
-        _row(f"{label}: g, D", timed(lambda el=els[e], x=x: (el.strains(x),
-                                                             el.strain_jacobian(x))),
-             timed(lambda X=X, grp=grp: grp.evaluate(X)) / n)
-        _row("   + Σ s ∂²g", timed(lambda el=els[e], x=x, s=s: (
-            el.strains(x), el.strain_jacobian(x), el.strain_hessian(x, s))),
-            timed(lambda X=X, grp=grp, S=S: grp.evaluate(X).hessian(S)) / n)
-    inert = asm.fast_inertia
-    if inert.group is not None:
-        n = inert.group.n
-        X, V, A = inert._gather(q, v, v)
-        members = [e for e, el in enumerate(els) if not any(e == r[0] for r in inert.rest)]
-        for e in (members[0], members[-1]):
-            el, d = els[e], asm.dofs[e]
-            name = f"{type(el).__name__} n_eta={el.n_eta}"
-            _row(f"{name}: M a + h", timed(lambda el=el, d=d: el.mass_matrix(q[d]) @ v[d]
-                                           + el.velocity_forces(q[d], v[d])),
-                 timed(lambda: np.einsum("nij,nj->ni", inert.group.mass_matrices(X), A)
-                       + inert.group.velocity_forces(X, V)) / n)
-            _row("   gravity force", timed(lambda el=el, d=d: el.gravity_force(q[d], g)),
-                 timed(lambda: inert.group.gravity_forces(X, g)) / n)
-    for _, el, d in inert.rest:
-        if el.n_strain == 0:
-            _row(f"{type(el).__name__}: M a + h (per element only)", 0.0,
-                 timed(lambda el=el, d=d: el.mass_matrix(q[d]) @ v[d]
-                       + el.velocity_forces(q[d], v[d])))
+    for label, members in _kind_members(assemblies).items():
+        el, x = members[0]
+        v = rng.normal(size=max(len(m[1]) for m in members))
+        ref = _reference_costs(el, x, v[:len(x)], g)
+        fast = _vectorized_costs(members, v, g)
+        for what, k in (("residual", 0), ("tangent", 1)):
+            name = f"{label} ({len(members)}): {what}"
+            if fast is None:
+                print(f"  {name:34s} {ref[k] * 1e6:10.1f} {'(none)':>10s}       -")
+            else:
+                _row(name, ref[k], fast[k])
 
 
 def mechanism_costs(fast: Assembly, ref: Assembly | None) -> None:
@@ -250,7 +285,8 @@ def main(argv=None):
     fast = Assembly(model)
     ref = Assembly(model, vectorized=False) if a.reference else None
     moving, _ = cross_hinge_model(0.5, 9.81, CosinePulse(0.1))
-    element_costs(Assembly(moving))
+    beams, _ = flexure_model("beam", moment=0.5)
+    element_costs([Assembly(moving), Assembly(beams)])
     mechanism_costs(Assembly(moving), Assembly(moving, vectorized=False))
     print("\n3. eigenfrequency sweep, 61 points (target < 5 s)")
     w_fast, s_fast = sweep(fast, hinge, "vectorized")
