@@ -151,3 +151,17 @@ def dominant_frequency(t: np.ndarray, z: np.ndarray, t_start: float) -> float:
     a, b, c = np.log(spec[k - 1:k + 2])
     shift = 0.5 * (a - c) / (a - 2 * b + c)
     return float(freq[k] + shift * (freq[1] - freq[0]))
+
+
+def crossing_frequency(t: np.ndarray, z: np.ndarray, t_start: float, t_stop: float) -> float:
+    """Frequency [Hz] from the zero crossings of z(t) in [t_start, t_stop] (linear interpolation).
+
+    f = (n − 1) / (2 (t_n − t_1)) for n crossings: half a period between neighbours.
+    """
+    keep = (t >= t_start) & (t <= t_stop)
+    t, z = t[keep], z[keep]
+    k = np.nonzero(np.signbit(z[:-1]) != np.signbit(z[1:]))[0]
+    if k.size < 2:
+        raise ValueError(f"fewer than two zero crossings in [{t_start}, {t_stop}] s")
+    tc = t[k] - z[k] * (t[k + 1] - t[k]) / (z[k + 1] - z[k])
+    return float((tc.size - 1) / (2.0 * (tc[-1] - tc[0])))

@@ -31,7 +31,7 @@ def figure14(sweep: Sweep, fe: list[FEState], path: Path) -> Path:
         ax.set_yscale("log")
         ax.set_xlabel("deflection angle ϕ [°]")
         ax.set_ylabel("eigenfrequency [Hz]")
-        ax.set_title(f"{title}: superelement model (lines), full FE (circles)")
+        ax.set_title(f"{title}: SE (lines), full FE (circles)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
     fig.savefig(path, dpi=150)

@@ -131,8 +131,10 @@ def main(resolution: Resolution = FULL, out: Path | None = DEFAULT_OUT,
                  "state ...")
         responses.append(analyses.time_response(se, resolution.actuation, start))
     r0 = responses[0]
-    osc = analyses.dominant_frequency(r0.t, r0.z7 - np.interp(r0.t, responses[1].t,
-                                                                responses[1].z7), 0.0)
+    # the free gravity oscillation: the undeformed start minus the equilibrium start
+    dz = r0.z7 - np.interp(r0.t, responses[1].t, responses[1].z7)
+    osc = analyses.dominant_frequency(r0.t, dz, 0.0)
+    osc_early = analyses.crossing_frequency(r0.t, dz, 0.0, 0.05)
     lap("transient")
     states, sag_fe = [], {}
     if fe:
@@ -141,7 +143,9 @@ def main(resolution: Resolution = FULL, out: Path | None = DEFAULT_OUT,
     files = {}
     if out is not None:
         files = _write(Path(out), sweep, states, responses, sag_se, sag_fe,
-                       {"oscillation_hz": osc, "n_dof": sweep.n_dof, "seconds": seconds})
+                       {"oscillation_hz": osc, "oscillation_first_50ms_hz": osc_early,
+                        "phi_max_deg": float(np.max(np.abs(r0.phi))), "n_dof": sweep.n_dof,
+                        "seconds": seconds})
     return MechanismResult(resolution, sweep, states, responses, osc, sag_se, sag_fe,
                            seconds, files)
 
