@@ -7,9 +7,4 @@ would be a collection error rather than the skip tests/conftest.py gives marked 
 import importlib.util
 
 if importlib.util.find_spec("dolfinx") is None:
-    collect_ignore = [
-        "reduce_fixtures.py", "test_beam_theory.py", "test_cli.py", "test_constraint_modes.py",
-        "test_deformable.py",
-        "test_frame.py", "test_mpi.py", "test_normal_modes.py", "test_options.py",
-        "test_warping.py",
-    ]
+    collect_ignore_glob = ["*.py"]
