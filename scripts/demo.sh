@@ -7,4 +7,6 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 py=$("$root/scripts/bootstrap.sh" reduce,test | tail -n1)
 cd "$root"
+# The multibody models are small dense matrices: threaded BLAS only adds contention.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 PATH="$(dirname "$py"):$PATH" "$py" -m cases demo "$@"

@@ -6,6 +6,8 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 py=$("$root/scripts/bootstrap.sh" reduce,test | tail -n1)
 bin=$(dirname "$py")
 cd "$root"
+# The multibody models are small dense matrices: threaded BLAS only adds contention.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 echo "== ruff check"
 "$bin/ruff" check .
 echo "== pytest"
