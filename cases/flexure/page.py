@@ -170,6 +170,10 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
     from cases.flexure import page_text, plots
 
     numbers = _Numbers(summary(flexure, curves))
+    numbers.update({f"ref_{r.label}": f"{100 * np.abs(r.change).max():.2f} %"
+                    for r in refinements})
+    numbers.update({f"refmesh_{r.label}": f"{r.mesh} → {r.refined_mesh}"
+                    for r in refinements})
     discussion = page_text.DISCUSSION if "FE" in curves else page_text.DISCUSSION_NO_FE
     parts = [page_text.INTRO, "## Data", "", *_parameters(flexure, resolution), "",
              page_text.DATA.format_map(numbers), "",
@@ -189,10 +193,7 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
         twist.setdefault("twist_neg", "n/a")
         parts += ["## Fig. 11: the fourth mode", "", "![Fig. 11](flexure/fig11.png)", "",
                   page_text.FIG11.format(**twist), ""]
-    ref = _Numbers({f"ref_{r.label}": f"{100 * np.abs(r.change).max():.2f} %"
-                    for r in refinements})
-    ref.update({f"refmesh_{r.label}": f"{r.mesh} → {r.refined_mesh}" for r in refinements})
-    parts += ["## Mesh refinement", "", page_text.REFINEMENT.format_map(ref), "",
+    parts += ["## Mesh refinement", "", page_text.REFINEMENT.format_map(numbers), "",
               *_refinement_table(refinements), "", *_against_refined_fe(curves, refinements),
               "## Run time", "",
               "Wall time of the invocation that wrote this page, 2 shared cores (with "

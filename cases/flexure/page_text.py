@@ -97,12 +97,14 @@ DISCUSSION = """## Discussion: ours against the paper
   - On the log scale of Fig. 10 this is a small offset. SE-CW still follows the reference
     far better than SE-C and NLB, which is the paper's qualitative claim.
 - What we ruled out as the cause:
-  - *The FE mesh.* One in-plane refinement moves the FE frequencies by ≤ 1 %, toward SE-CW
-    (table below). Four instead of two elements through the thickness change them by
-    < 0.01 % (16 × 4 × 16 at +0.4 N m, a separate run).
-  - *The quarter mesh.* Its refinement changes SE-CW by < 0.5 %.
+  - *The FE mesh.* One in-plane refinement ({refmesh_FE}) changes the FE frequencies by at
+    most {ref_FE}, in the torsion modes toward SE-CW (table below). Four instead of two
+    elements through the thickness change them by < 0.01 % (16 × 4 × 16 against
+    16 × 2 × 16 at +0.4 N m, a separate run).
+  - *The quarter mesh.* Its refinement changes SE-CW by at most {ref_SE-CW}.
   - *The number of superelements.* Eight superelements reduced from an eighth of the
-    flexure give the same frequencies at ±0.4 N m within 0.4 % (a separate run).
+    flexure give the same frequencies at ±0.4 N m within 0.8 % (a separate run), against
+    a gap of up to 8.5 %.
   - *The strain definition.* The second-order ε1*, ε2* of the SPACAR beam, switched on in
     the superelements, change them by < 0.4 % (a separate run).
 - What we think the cause is: the geometrically nonlinear anticlastic (Searle–Ashwell)
@@ -176,7 +178,7 @@ SE-CW–FE agreement within 2 % only at ϕ = 0."""
 HOW_TO = """## Reproduce
 
 ```
-.venv/bin/python -m cases flexure            # everything, about 30 min on 2 shared cores
+.venv/bin/python -m cases flexure            # everything, about 1 h 15 min on 2 shared cores
 .venv/bin/python -m cases flexure --reuse    # reuse superelements and stored FE sweeps
 .venv/bin/python -m cases flexure --coarse   # tiny meshes, 5 steps per side, pages to out/
 .venv/bin/pytest tests/cases/test_flexure.py # the coarse checks (about 40 s)

@@ -66,8 +66,10 @@ def _refinements(flexure, resolution, curves, work, reuse, progress) -> list[tab
     if not moments:
         return []
     fine = resolution.refined()
-    step = max(abs(m) for m in moments) / 4 or resolution.loads.step
-    loads = LoadPath(max(abs(m) for m in moments), step)
+    top = max(abs(m) for m in moments)
+    # one load step to ±top (Newton bisects the increment when needed): the equilibrium
+    # does not depend on the path, and the refined FE model is the expensive part
+    loads = LoadPath(top, top) if top > 0 else resolution.loads
     se = _superelement_curves(flexure, fine, work, reuse, progress, loads)
     quarter = f"quarter {resolution.quarter_size * 1e3:g} mm, {resolution.quarter_thickness} " \
               "through t"
