@@ -85,5 +85,5 @@ class Resolution:
 #: Full-resolution run (the committed docs/cases/flexure outputs).
 FULL = Resolution(quarter_size=1e-3, quarter_thickness=2, fe_cells=(32, 2, 32))
 #: A coarse run for CI and quick looks: tiny meshes, five load steps per side.
-COARSE = Resolution(quarter_size=5e-3, quarter_thickness=2, fe_cells=(4, 2, 4),
+COARSE = Resolution(quarter_size=5e-3, quarter_thickness=2, fe_cells=(8, 2, 8),
                     loads=LoadPath(0.4, 0.08), refine_loads=())
