@@ -92,8 +92,9 @@ DISCUSSION = """## Discussion: ours against the paper
     {range_hi}.
   - The worst case is mode 2 at ϕ = {worst_SE-CW_2_phi}: {worst_SE-CW_2}. For mode 4 it is
     {worst_SE-CW_4} at ϕ = {worst_SE-CW_4_phi}.
-  - In both torsion modes SE-CW is the softer one. The gap opens within the first few
-    degrees and then stays at 5–9 % (second figure).
+  - In both torsion modes SE-CW is the softer one (second figure). In mode 2 the gap opens
+    within the first few degrees and then stays at 4–9 %. In mode 4, a torsion mode only
+    for ϕ > 0, it grows steadily with ϕ and passes 2 % near +17°.
   - On the log scale of Fig. 10 this is a small offset. SE-CW still follows the reference
     far better than SE-C and NLB, which is the paper's qualitative claim.
 - What we ruled out as the cause:
