@@ -16,7 +16,7 @@ Fixed coordinates (supports, suppressed warping) and coordinates no element
 references (e.g. the position of a node used only by hinges) are eliminated
 directly: the analyses work on ``Assembly.free`` only.
 
-Potential (Eq. 37 and the loads)::
+Potential (Eq. 16 and the loads; σ by Eq. 37)::
 
     P(q) = Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E − Σ Fᵀ r − Σ Q g_i        (E: elastic)
 
@@ -37,17 +37,10 @@ from dynamics.elements.base import NODE_SIZE
 from dynamics.evaluation import InertiaEvaluator, StrainEvaluator
 from dynamics.exceptions import ModelError
 from dynamics.model import ORIENTATION, POSITION, Model, StrainKind
+from dynamics.rotations import lambda_matrix
 
 #: Relative step of the central differences used for load tangents (gravity, ∂h/∂ẋ).
 FD_STEP = 1e-7
-
-
-def lambda_matrix(lam: np.ndarray) -> np.ndarray:
-    """Λ(λ) of Eq. (25): spatial angular velocity ω = 2 Λ(λ) λ̇, shape (3, 4)."""
-    l0, l1, l2, l3 = lam
-    return np.array([[-l1, l0, -l3, l2],
-                     [-l2, l3, l0, -l1],
-                     [-l3, -l2, l1, l0]])
 
 
 @dataclass(frozen=True)
@@ -428,7 +421,7 @@ class Assembly:
         return out
 
     def elastic_energy(self, q: np.ndarray) -> float:
-        """Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E (Eq. 37 integrated)."""
+        """Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E (Eq. 16)."""
         energy = 0.0
         for e, entry in enumerate(self.model.elements):
             el = self.elastic[e]

@@ -5,7 +5,7 @@ A :class:`Model` is plain data, validated once when it is built (usually by
 
 * where every node starts (position r [m], Euler parameters λ, Eqs. 12-13);
 * which elements connect which nodes, and for every generalized strain g_i of an
-  element whether it is *elastic* (potential ½ (g−g0)ᵀ S (g−g0), Eq. 37), *rigid*
+  element whether it is *elastic* (potential ½ (g−g0)ᵀ S (g−g0), Eq. 16; σ by Eq. 37), *rigid*
   (constraint g_i = g_i0), *free* (no stiffness, no constraint; e.g. a hinge angle)
   or *prescribed* (constraint g_i = g_i0 + a·f(t));
 * which global η̄ coordinates each element uses (Sect. 4.1: superelements may share
@@ -186,7 +186,7 @@ class NodalForce:
 class NodalMoment:
     """A moment M [N·m] (global components) on a node's orientation.
 
-    Its virtual work is Mᵀ δθ = Mᵀ 2Λ(λ) δλ (Eq. 25), so the generalized force is
+    Its virtual work is Mᵀ δθ = Mᵀ 2Λ(λ) δλ (Eqs. 24, 25), so the generalized force is
     2Λ(λ)ᵀ M: a non-conservative (axial, "semi-tangential") load in general.
     """
 
@@ -309,6 +309,23 @@ def _check_nodes(model: Model) -> None:
                              f"(|λ| = {np.linalg.norm(lam):.12g})")
 
 
+def _check_average_frame(model: Model, entry) -> None:
+    """λp·λq > 0 for elements whose inertia uses the average frame λr of Eq. (26).
+
+    λ and −λ are the same rotation, but (λp + λq)/‖λp + λq‖ is undefined for λq = −λp
+    and flips with the sign of one node: the initial Euler parameters of the two nodes
+    must lie in the same hemisphere.
+    """
+    if getattr(entry.element, "inertia", None) is None or len(entry.element.nodes) != 2:
+        return
+    p, q = (model.nodes[n] for n in entry.element.nodes)
+    if np.dot(p.orientation, q.orientation) <= 0.0:
+        raise ModelError(
+            f"element {entry.name!r}: nodes {p.name!r} and {q.name!r} have Euler parameters of "
+            "opposite sign (λp·λq ≤ 0); λ and −λ are the same rotation, so flip the sign of "
+            "one node's λ (the average frame of Eq. 26 needs λp·λq > 0)")
+
+
 def _check_elements(model: Model) -> None:
     for entry in model.elements:
         el = entry.element
@@ -324,6 +341,7 @@ def _check_elements(model: Model) -> None:
             raise ModelError(f"{where}: {len(entry.eta)} η̄ indices for {el.n_eta} η̄")
         if any(not 0 <= k < model.n_eta for k in entry.eta):
             raise ModelError(f"{where}: η̄ index out of range 0..{model.n_eta - 1}")
+        _check_average_frame(model, entry)
         needs_s = [i for i, k in enumerate(entry.kinds) if k is StrainKind.ELASTIC]
         if needs_s and el.stiffness() is None:
             raise ModelError(f"{where}: strains {needs_s} are elastic but the element has "

@@ -411,10 +411,10 @@ def rigid_motion_generators(asm: Assembly, q: np.ndarray) -> np.ndarray:
     """(6, n_q): ∂q/∂(translation, rotation) of a rigid motion of the whole model.
 
     Translations move every position; a rotation about axis e turns positions by e × r
-    and Euler parameters by λ̇ = ½ Λ(λ)ᵀ e (ω = 2Λλ̇, Eq. 25).  η̄ are invariant.
+    and Euler parameters by λ̇ = ½ Λ(λ)ᵀ e (ω = 2Λλ̇, Eqs. 24, 25).  η̄ are invariant.
     """
-    from dynamics.assembly import lambda_matrix
     from dynamics.elements.base import NODE_SIZE
+    from dynamics.rotations import lambda_matrix
 
     xi = np.zeros((6, asm.n_q))
     for i in range(asm.model.n_nodes):

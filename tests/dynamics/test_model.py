@@ -113,3 +113,22 @@ def test_time_function_derivatives(fun):
     if isinstance(fun, CosinePulse):   # Eq. (40): peak M_max at T/2, zero at 0 and T and after
         assert fun.value(0.05) == pytest.approx(1.0)
         assert fun.value(0.0) == fun.value(0.1) == fun.value(0.3) == 0.0
+
+
+def test_opposite_sign_euler_parameters_refused():
+    """λq = −λp is the same rotation but leaves Eq. (26) undefined: a clear ModelError."""
+    import pytest
+
+    from dynamics.api import Mechanism
+    from dynamics.elements.beam import Material
+    from dynamics.elements.cross_section import rectangle
+    from dynamics.exceptions import ModelError
+
+    mech = Mechanism("flip")
+    mech.node("a", [0, 0, 0])
+    mech.node("b", [0.1, 0, 0], orientation=[-1.0, 0.0, 0.0, 0.0])
+    mech.fix("a")
+    mech.beam("a", "b", Material(E=210e9, G=81e9, rho=7800.0),
+              rectangle(0.01, 0.002))
+    with pytest.raises(ModelError, match="opposite sign"):
+        mech.build()
