@@ -17,7 +17,7 @@ RANK_TOL = 1e-10
 #: Eigenvalue of the Jacobi-scaled reduced tangent below which a DOF counts as free.  The
 #: scaling D^-1/2 Kr D^-1/2 (D = diag Kr) keeps a free direction singular but removes the
 #: stiffness disparity of thin flexures (axial vs bending ~1e-13 unscaled).
-SINGULAR_TOL = 1e-10
+SINGULAR_TOL = 1e-13
 
 
 def null_space_basis(C: np.ndarray) -> np.ndarray:

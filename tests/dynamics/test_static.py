@@ -211,3 +211,16 @@ def test_static_result_round_trips_through_hdf5(tmp_path):
         np.testing.assert_array_equal(g["load_factors"][()], result.load_factors)
         assert bool(g.attrs["success"]) and g["steps"].shape == (3, 6)
         assert f.attrs["model"] == "v-truss"
+
+
+def test_thin_flexure_with_many_beams_is_not_a_false_free_dof():
+    """Eight beams of the 0.32 mm sheet: axial/bending stiffness ≈ 1e12 is not a mechanism.
+
+    Regression: the free-DOF check once flagged this model (|k_min|/|k_max| = 4.4e-12 after
+    Jacobi scaling) although it has a unique equilibrium; NLB with 4 beams was fine.
+    """
+    from flexure_models import flexure_model
+
+    model, _ = flexure_model("beam", n=8, moment=0.4)
+    result = solve_static(model)
+    assert result.success
