@@ -174,6 +174,14 @@ class Mechanism:
             out.append(self.element(el, name=nm, eta=tuple(names)))
         return out
 
+    def eta_names(self, element: int) -> tuple[str, ...]:
+        """The global names of the η̄ coordinates of an added element (for :meth:`fix_eta`).
+
+        E.g. ``ids = mech.superelement("1", "5", data, n=4)``; then
+        ``mech.fix_eta(mech.eta_names(ids[0])[0])`` suppresses the p-side warping of the first.
+        """
+        return tuple(self._entries[element]["eta"])
+
     def hinge(self, p, q, axis, stiffness=None, name: str | None = None) -> int:
         """A hinge between the orientations of p and q about ``axis`` (global)."""
         return self.element(Hinge((self.index(p), self.index(q)), axis,

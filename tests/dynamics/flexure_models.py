@@ -54,9 +54,8 @@ def flexure_model(kind: str = "beam", n: int = 4, moment: float = 0.0, mass: flo
     else:
         ids = mech.superelement("1", "5", flexure_data(n, kind == "se-cw"), n=n, name="se")
         if kind == "se-cw":
-            first, last = mech._entries[ids[0]], mech._entries[ids[-1]]
-            mech.fix_eta(first["eta"][0])
-            mech.fix_eta(last["eta"][1])
+            mech.fix_eta(mech.eta_names(ids[0])[0])
+            mech.fix_eta(mech.eta_names(ids[-1])[1])
     joint = mech.spherical_joint("5")
     mech.rigid_beam("5", "6")
     mech.rigid_beam("6", "7")
