@@ -119,9 +119,14 @@ def _resume(model, w, directory, loads, n_modes):
     step, modes, labels = store.load_state(state_path, w, w)
     records = [r for r in records if r.step <= step]
     for rec in records:
-        if rec.load != loads[rec.step] or rec.frequencies.size != n_modes:
-            raise ValueError(f"{csv_path}: step {rec.step} was computed for another load "
-                             f"or mode count ({rec.load}); use a fresh directory")
+        if rec.step >= len(loads) or rec.load != loads[rec.step]:
+            wanted = loads[rec.step] if rec.step < len(loads) else "no step"
+            raise ValueError(f"{csv_path}: step {rec.step} was computed for load {rec.load}, "
+                             f"this sweep has {wanted} there; use a fresh directory")
+        if rec.frequencies.size != n_modes:
+            raise ValueError(f"{csv_path}: step {rec.step} holds {rec.frequencies.size} "
+                             f"eigenpairs, this sweep wants {n_modes} (n_modes + n_guard); "
+                             "use a fresh directory or the same n_modes/n_guard")
     return records, modes, labels
 
 

@@ -69,7 +69,7 @@ def test_interrupted_sweep_resumes_to_the_same_result(tmp_path):
         assert len(list(csv.reader(fh))) == 1 + len(LOADS)
     assert (tmp_path / "vtk" / "modes_0003.pvd").exists()
     # a different sweep in the same directory is refused, not silently mixed
-    with pytest.raises(ValueError, match="another load"):
+    with pytest.raises(ValueError, match="was computed for load"):
         sweep(_model(), [Load.moment_z(5.0)] * 4, n_modes=4, directory=tmp_path)
 
 
