@@ -344,12 +344,16 @@ def theta_z_index(fe: MechanismFE) -> int:
 
 
 def _increment(fe: MechanismFE, w: np.ndarray, load_at, fixed, set_fixed,
-               halvings: int = 4) -> int:
-    """Go from s = 0 to 1 of ``load_at(s)`` (and ``set_fixed(w, s)``), halving on failure."""
+               predictor: np.ndarray | None = None, halvings: int = 4) -> int:
+    """Go from s = 0 to 1 of ``load_at(s)`` (and ``set_fixed(w, s)``), halving on failure.
+
+    ``predictor`` is the expected change of w over the whole increment (None: zero); a
+    sub-increment from s to s + ds starts from w + ds · predictor.
+    """
     s, ds, its = 0.0, 1.0, 0
     while s < 1.0:
-        trial = w.copy()
         target = min(1.0, s + ds)
+        trial = w.copy() if predictor is None else w + (target - s) * predictor
         set_fixed(trial, target)
         try:
             its = newton(fe, trial, load_at(target), fixed)
@@ -377,12 +381,11 @@ def moment_path(fe: MechanismFE, moments, n_modes: int = 6, w: np.ndarray | None
     step = None  # (Δw, ΔM) of the previous increment: the secant predictor
     for m in moments:
         start = w.copy()
-        if step is not None:
-            w += step[0] * (m - previous) / step[1]
+        guess = None if step is None else step[0] * (m - previous) / step[1]
 
         def load_at(s, a=previous, b=m):
             return Load.moment_z(a + s * (b - a))
-        its = _increment(fe, w, load_at, none, lambda w, s: None)
+        its = _increment(fe, w, load_at, none, lambda w, s: None, guess)
         if m != previous:
             step = (w - start, m - previous)
         previous = m
