@@ -4,15 +4,16 @@ The model is the steel block of solver-notes.md (0.25 x 0.04 x 0.02 m, P2 tetrah
 meshes/block.py), both interfaces with warping, and ``--normal`` fixed-interface modes.
 Each case runs in a fresh process (serial or ``mpiexec -n 2``), so peak memory is per run.
 
-    .venv/bin/python bench/bench_reduce.py --sizes 0.005 0.003 --ranks 1 2      # 44k, 200k DOFs
-    .venv/bin/python bench/bench_reduce.py --sizes 0.00176 --ranks 2 --blr     # ~1M DOFs
+    .venv/bin/python bench/bench_reduce.py --sizes 0.005 0.003 --ranks 1 2      # 44k, 170k DOFs
+    .venv/bin/python bench/bench_reduce.py --sizes 0.0022 --ranks 1 2 --blr    # 403k DOFs
+    .venv/bin/python bench/bench_reduce.py --sizes 0.0016 --ranks 1 --blr      # 983k, 18.5 GB
 
 Two ratios to one factorisation are reported: ``modes`` = (factorisation + constraint,
 warping and normal modes) / factorisation, the issue's "whole reduction", and ``all``,
 which also counts assembly and projection (everything but meshing and output).  Peak
 memory is ``ru_maxrss`` of every rank, summed; the load average is read before and after
-each case.  Not a test: sizes below 0.0022 (~0.5M DOFs) need ``--blr`` and most of the
-24 GB machine, run them alone.
+each case.  Not a test: sizes below 0.0022 need ``--blr`` and most of the 24 GB machine;
+run them alone.
 """
 
 from __future__ import annotations
