@@ -77,8 +77,8 @@ def build(se: Superelements, moment: float = 0.0, time_function: TimeFunction | 
     for p, q, thickness_axis in FLEXURES:
         ids = mech.superelement(p, q, se.flexure, n=N_SEGMENTS, y_axis=thickness_axis,
                                 name=f"flexure {p}-{q}")
-        mech.fix_eta(mech._entries[ids[0]]["eta"][0])
-        mech.fix_eta(mech._entries[ids[-1]]["eta"][1])
+        mech.fix_eta(mech.eta_names(ids[0])[0])
+        mech.fix_eta(mech.eta_names(ids[-1])[1])
     mech.superelement("5", "6", se.component, name="component")
     mech.rigid_beam("2", "5", name="rigid 2-5")
     mech.rigid_beam("4", "5", name="rigid 4-5")

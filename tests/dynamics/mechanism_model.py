@@ -43,8 +43,8 @@ def cross_hinge_model(moment: float = 0.0, gravity: float = 0.0,
     mech.fix("3")
     for p, q in (("1", "2"), ("3", "4")):
         ids = mech.superelement(p, q, flexure_data(4, warping=True), n=4, name=f"flexure {p}")
-        mech.fix_eta(mech._entries[ids[0]]["eta"][0])
-        mech.fix_eta(mech._entries[ids[-1]]["eta"][1])
+        mech.fix_eta(mech.eta_names(ids[0])[0])
+        mech.fix_eta(mech.eta_names(ids[-1])[1])
     mech.superelement("5", "6", component_data(), name="component")
     mech.rigid_beam("2", "5")
     mech.rigid_beam("4", "5")

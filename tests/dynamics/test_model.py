@@ -85,8 +85,8 @@ def test_cross_hinge_mechanism_has_60_dofs():
     mech.fix("3")
     for p, q in (("1", "2"), ("3", "4")):
         ids = mech.superelement(p, q, flexure_data(4, warping=True), n=4, name=f"flexure {p}")
-        mech.fix_eta(mech._entries[ids[0]]["eta"][0])
-        mech.fix_eta(mech._entries[ids[-1]]["eta"][1])
+        mech.fix_eta(mech.eta_names(ids[0])[0])
+        mech.fix_eta(mech.eta_names(ids[-1])[1])
     normal = [(f"n{k}", "normal", 1.0 + k, 1e-4) for k in range(6)]
     component = beam_superelement(0.25, STEEL.E, STEEL.G, STEEL.rho, 1e-4, 1e-9, 1e-9, 2e-9,
                                   r_p=(0.04, 0, 0), extra=normal)
