@@ -20,10 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynamics.elements.beam_matrices import consistent_mass
-from dynamics.elements.corotational_gravity import CorotationalGravity
-from dynamics.elements.corotational_mass import CorotationalInertia
 from dynamics.elements.cross_section import CrossSection
-from dynamics.elements.two_node import TwoNodeElement, chord_frame
+from dynamics.elements.two_node import CorotationalMassElement, chord_frame
 from dynamics.exceptions import ModelError
 
 
@@ -66,7 +64,7 @@ def beam_stiffness(l0: float, material: Material, section: CrossSection,
     return S
 
 
-class Beam(TwoNodeElement):
+class Beam(CorotationalMassElement):
     """Flexible spatial beam between nodes p and q.
 
     Args:
@@ -86,21 +84,7 @@ class Beam(TwoNodeElement):
         self.material = material
         self.section = section
         self._S = beam_stiffness(l0, material, section, shear)
-        M_bar = consistent_mass(l0, material.rho, section)
-        self.inertia = CorotationalInertia(R0, M_bar)
-        self.gravity = CorotationalGravity(R0, M_bar, l0)
+        self._set_mass(consistent_mass(l0, material.rho, section))
 
     def stiffness(self) -> np.ndarray:  # noqa: D102
         return self._S.copy()
-
-    def mass_matrix(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.inertia.mass_matrix(x)
-
-    def velocity_forces(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.inertia.velocity_forces(x, xd)
-
-    def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.gravity.force(x, g)
-
-    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:  # noqa: D102
-        return self.gravity.potential(x, g)

@@ -26,9 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dynamics.elements.corotational_gravity import CorotationalGravity
-from dynamics.elements.corotational_mass import CorotationalInertia
-from dynamics.elements.two_node import TwoNodeElement
+from dynamics.elements.two_node import CorotationalMassElement
 from dynamics.exceptions import ModelError
 from dynamics.rotations import frame_from_axis, from_axis_angle, rotation_matrix
 from dynamics.superelement_file import InterfaceTrace, SuperelementData, read
@@ -67,7 +65,7 @@ def place_frame(data: SuperelementData, r_p, r_q, y_axis=None, name: str = "supe
     return turn @ data.R0
 
 
-class Superelement(TwoNodeElement):
+class Superelement(CorotationalMassElement):
     """A superelement from a :class:`SuperelementData` between model nodes (p, q).
 
     Args:
@@ -93,8 +91,7 @@ class Superelement(TwoNodeElement):
         self.eta_names = tuple(data.eta_names)
         self.eta_kinds = tuple(data.eta_kinds)
         self._S = data.S
-        self.inertia = CorotationalInertia(R0, data.M_bar)
-        self.gravity = CorotationalGravity(R0, data.M_bar, data.l0)
+        self._set_mass(data.M_bar)
 
     @classmethod
     def from_file(cls, nodes, path, r_p, r_q, y_axis=None, name: str | None = None):
@@ -138,15 +135,3 @@ class Superelement(TwoNodeElement):
 
     def stiffness(self) -> np.ndarray:  # noqa: D102
         return self._S.copy()
-
-    def mass_matrix(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.inertia.mass_matrix(x)
-
-    def velocity_forces(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.inertia.velocity_forces(x, xd)
-
-    def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:  # noqa: D102
-        return self.gravity.force(x, g)
-
-    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:  # noqa: D102
-        return self.gravity.potential(x, g)

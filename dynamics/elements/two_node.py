@@ -12,6 +12,8 @@ import numpy as np
 
 from dynamics.elements.base import Element
 from dynamics.elements.beam_strains import beam_primitives, strain_map
+from dynamics.elements.corotational_gravity import CorotationalGravity
+from dynamics.elements.corotational_mass import CorotationalInertia
 from dynamics.elements.kinematics import chain
 from dynamics.exceptions import ModelError
 from dynamics.rotations import frame_from_axis
@@ -79,3 +81,31 @@ class TwoNodeElement(Element):
 
     def strain_hessian(self, x: np.ndarray, s: np.ndarray) -> np.ndarray:  # noqa: D102
         return chain(self._prims, self._phi, x)[2](s)
+
+
+class CorotationalMassElement(TwoNodeElement):
+    """A two-node element with a constant local mass matrix M̄ (the beam, the superelement).
+
+    Its inertia is Eqs. (26)–(31) and (35b) and its gravity the conservative potential
+    of the same M̄ (``corotational_gravity.py``); call :meth:`_set_mass` in ``__init__``.
+
+    Attributes:
+        inertia: the :class:`CorotationalInertia` of M̄.
+        gravity: the :class:`CorotationalGravity` of M̄.
+    """
+
+    def _set_mass(self, M_bar: np.ndarray) -> None:
+        self.inertia = CorotationalInertia(self.R0, M_bar)
+        self.gravity = CorotationalGravity(self.R0, M_bar, self.l0)
+
+    def mass_matrix(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.inertia.mass_matrix(x)
+
+    def velocity_forces(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.inertia.velocity_forces(x, xd)
+
+    def gravity_force(self, x: np.ndarray, g: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.gravity.force(x, g)
+
+    def gravity_potential(self, x: np.ndarray, g: np.ndarray) -> float:  # noqa: D102
+        return self.gravity.potential(x, g)
