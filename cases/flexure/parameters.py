@@ -14,30 +14,9 @@ import dataclasses
 
 import numpy as np
 
+from reduce.nonlinear.flexure import Flexure
 
-@dataclasses.dataclass(frozen=True)
-class Flexure:
-    """Geometry [m], steel and the massless L-link with its point mass (Fig. 9)."""
-
-    length: float = 0.04
-    height: float = 0.04
-    thickness: float = 0.32e-3
-    young: float = 210e9
-    poisson: float = 0.3
-    density: float = 7800.0
-    link_x: float = 0.25
-    link_y: float = -0.1
-    mass: float = 0.01
-
-    @property
-    def shear_modulus(self) -> float:
-        """G = E / (2 (1 + ν)) [Pa]."""
-        return self.young / (2.0 * (1.0 + self.poisson))
-
-    @property
-    def bending_stiffness(self) -> float:
-        """Beam value E h t³ / 12 about z [N m²] (the sheet is stiffer, up to 1/(1 − ν²))."""
-        return self.young * self.height * self.thickness**3 / 12.0
+__all__ = ["COARSE", "FULL", "Flexure", "LoadPath", "Resolution"]
 
 
 @dataclasses.dataclass(frozen=True)

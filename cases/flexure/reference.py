@@ -92,8 +92,7 @@ def _side(flexure: Flexure, cells, loads: LoadPath, sign: float, n_modes: int, w
     if MPI.COMM_WORLD.size != 1:
         raise RuntimeError("the flexure case runs the FE reference serially (mode-shape "
                            "output reads one rank's DOFs); run it without mpiexec")
-    model = nl_flexure.flexure_model(MPI.COMM_WORLD, tuple(cells),
-                                     nl_flexure.Flexure(**dataclasses.asdict(flexure)))
+    model = nl_flexure.flexure_model(MPI.COMM_WORLD, tuple(cells), flexure)
     moments = loads.moments(sign)
     tag = "pos" if sign > 0 else "neg"
     folder = work / tag

@@ -39,6 +39,11 @@ class Flexure:
     mass: float = 0.01
 
     @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + ν)) [Pa]."""
+        return self.young / (2.0 * (1.0 + self.poisson))
+
+    @property
     def bending_stiffness(self) -> float:
         """EI = E h t³ / 12 about z (beam value; a wide sheet is stiffer by ≤ 1/(1 − ν²))."""
         return self.young * self.height * self.thickness**3 / 12.0
