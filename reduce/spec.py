@@ -186,17 +186,22 @@ class Spec:
 _SECTIONS = {"mesh", "material", "interface", "frame", "modes", "output", "solver"}
 
 
-def load_spec(path: str | Path) -> Spec:
-    """Read and validate a TOML spec file; relative paths are relative to its folder."""
-    path = Path(path)
+def read_toml(path: Path, error: type[Exception] = SpecError) -> tuple[dict, str]:
+    """The parsed tables and the text of a TOML spec file; ``error`` names a bad file."""
     try:
         text = path.read_text()
     except OSError as exc:
-        raise SpecError(f"{path}: cannot read the spec file ({exc.strerror})") from None
+        raise error(f"{path}: cannot read the spec file ({exc.strerror})") from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{path}: not valid TOML ({exc})") from None
+        raise error(f"{path}: not valid TOML ({exc})") from None
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate a TOML spec file; relative paths are relative to its folder."""
+    path = Path(path)
+    data, text = read_toml(path)
     return spec_from_dict(data, base_dir=path.resolve().parent, text=text)
 
 

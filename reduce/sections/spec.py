@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +35,7 @@ import numpy as np
 
 from reduce.sections.cut import CutSpec
 from reduce.sections.errors import SectionsSpecError
+from reduce.spec import read_toml
 
 #: Displacement patterns of step 1 of Sect. 4.2 (a rigid motion of the far end, along or
 #: about its outward normal): "torsion" gives the compatible warping mode, "elongation"
@@ -114,14 +114,7 @@ def _default(interior: bool) -> InterfaceModes:
 def load_sections_spec(path: str | Path) -> SectionsSpec:
     """Read and validate a TOML sections spec; relative paths are relative to its folder."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise SectionsSpecError(f"{path}: cannot read the spec file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SectionsSpecError(f"{path}: not valid TOML ({exc})") from None
+    data, text = read_toml(path, SectionsSpecError)
     return sections_spec_from_dict(data, path.resolve().parent, text)
 
 
