@@ -13,9 +13,13 @@ from petsc4py import PETSc
 import numpy as np
 
 
-def dense(A: PETSc.Mat, X: np.ndarray) -> PETSc.Mat:
-    """A dense PETSc matrix, row-distributed like ``A``, holding the block X."""
-    n_local, n_global = A.getSizes()[0]
+def dense(A: PETSc.Mat, X: np.ndarray, *, like_columns: bool = False) -> PETSc.Mat:
+    """A dense PETSc matrix holding the block X, row-distributed like the rows of ``A``.
+
+    With ``like_columns`` it is distributed like the columns of ``A`` instead (the
+    right operand of A·X for a rectangular ``A``).
+    """
+    n_local, n_global = A.getSizes()[1 if like_columns else 0]
     D = PETSc.Mat().createDense(((n_local, n_global), (PETSc.DECIDE, X.shape[1])),
                                 comm=A.getComm())
     D.setUp()

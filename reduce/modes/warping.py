@@ -14,7 +14,8 @@ interface clamped:
   the clamped factorisation (K_ff⁻¹ is exactly what it applies), so no second
   factorisation is needed.  The CGs of both sides run in lockstep, so each step
   is one block solve with two right-hand sides (MatMatSolve shares the passes
-  over the factor).  The
+  over the factor).  K itself enters only through its interface rows K_c (the
+  lift K_fc N a = K_cᵀ N a and (K E a)_c), a few rows instead of a full K X.  The
   deflation space Z holds the polynomial normal fields s^a t^b (a + b ≤ degree,
   in-plane coordinates s, t): S_N Z costs one block solve, the coarse (Galerkin)
   solution comes first, and CG only iterates on what is left, without the smooth
@@ -35,9 +36,8 @@ import numpy as np
 import scipy.linalg
 
 from dynamics.superelement_file import InterfaceTrace, trace_fingerprint
-from reduce import linalg
+from reduce import linalg, solvers
 from reduce.errors import ConvergenceError
-from reduce.modes.constraint import solve_dirichlet
 from reduce.problem import Problem
 
 #: Columns of V holding the rotations φ^p and φ^q (Eq. 3).
@@ -106,27 +106,85 @@ class _NormalField:
         return Q[:, :rank]
 
 
+class _InterfaceRows:
+    """K restricted to the interface rows c of both sides: K_c = K[c, :].
+
+    The CG needs K only next to the interfaces: the Dirichlet lift K_(·c) g of a field g
+    on c (= K_cᵀ g, K symmetric) and the interface rows (K X)_c of a response.  K_c
+    has the few rows of c, so both products cost a small fraction of a full K X, and
+    using K_cᵀ for the lift makes the Schur product symmetric to round-off.
+    """
+
+    def __init__(self, problem: Problem):
+        K = problem.K
+        start, end = K.getOwnershipRange()
+        self.rows = np.sort(problem.clamped_dofs)
+        comm = K.getComm()
+        is_rows = PETSc.IS().createGeneral((start + self.rows).astype(PETSc.IntType), comm=comm)
+        is_cols = PETSc.IS().createStride(end - start, start, 1, comm=comm)
+        self.Kc = K.createSubMatrix(is_rows, is_cols)
+        is_rows.destroy()
+        is_cols.destroy()
+        self.n_owned = problem.n_owned
+
+    def product_rows(self, X: np.ndarray) -> np.ndarray:
+        """(K X) on the interface rows, other rows zero (n_owned, k)."""
+        out = np.zeros_like(X)
+        D = linalg.dense(self.Kc, X, like_columns=True)
+        KD = self.Kc.matMult(D)
+        out[self.rows] = linalg.to_block(KD)
+        D.destroy()
+        KD.destroy()
+        return out
+
+    def lift(self, G: np.ndarray) -> np.ndarray:
+        """K G for a block G that vanishes off the interface rows (n_owned, k)."""
+        D = linalg.dense(self.Kc, G[self.rows])
+        KD = self.Kc.transposeMatMult(D)
+        out = linalg.to_block(KD)
+        D.destroy()
+        KD.destroy()
+        return out
+
+    def destroy(self) -> None:
+        """Free K_c."""
+        self.Kc.destroy()
+
+
 class _Extension:
     """Harmonic extensions E A and Schur products S_N A for several sides, blocked."""
 
     def __init__(self, problem: Problem, ksp: PETSc.KSP, fields: list[_NormalField]):
         self.problem, self.ksp, self.fields = problem, ksp, fields
+        self.rows = _InterfaceRows(problem)
         self.solves = 0
 
     def extend(self, amplitudes: list[np.ndarray]) -> np.ndarray:
         """[E_1 A_1, E_2 A_2, ...] as one block (one block solve)."""
-        block = np.hstack([f.scatter(A) for f, A in zip(self.fields, amplitudes, strict=True)])
-        self.solves += block.shape[1]
-        return solve_dirichlet(self.problem, self.ksp, block)
+        G = np.hstack([f.scatter(A) for f, A in zip(self.fields, amplitudes, strict=True)])
+        self.solves += G.shape[1]
+        B = -self.rows.lift(G)
+        fixed = self.rows.rows
+        B[fixed] = G[fixed]
+        Bm = linalg.dense(self.problem.K, B)
+        Xm = solvers.block_solve(self.ksp, Bm)
+        X = linalg.to_block(Xm)
+        Bm.destroy()
+        Xm.destroy()
+        return X
 
     def schur(self, amplitudes: list[np.ndarray]) -> list[np.ndarray]:
         """[S_N1 A_1, S_N2 A_2, ...] with S_N A = Nᵀ (K E A)_c."""
-        KX = linalg.apply(self.problem.K, self.extend(amplitudes))
+        KX = self.rows.product_rows(self.extend(amplitudes))
         out, start = [], 0
         for f, A in zip(self.fields, amplitudes, strict=True):
             out.append(f.normal_part(KX[:, start: start + A.shape[1]]))
             start += A.shape[1]
         return out
+
+    def destroy(self) -> None:
+        """Free the interface rows of K."""
+        self.rows.destroy()
 
 
 def warping_modes(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, sides: list[str], *,
@@ -138,19 +196,22 @@ def warping_modes(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, sides: list[s
     fields = [_NormalField(problem, s) for s in sides]
     ext = _Extension(problem, ksp, fields)
     u_rigid = np.column_stack([V[:, ROTATION_COLUMNS[f.side]] @ f.n for f in fields])
-    K_rigid = linalg.apply(problem.K, u_rigid)
+    K_rigid = ext.rows.product_rows(u_rigid)
     rhs = [-f.normal_part(K_rigid[:, [j]])[:, 0] for j, f in enumerate(fields)]
     Z = [f.coarse_space(coarse_degree) for f in fields]
-    SZ = ext.schur(Z) if sum(z.shape[1] for z in Z) else Z
-    solver = _LockstepDPCG(ext, rhs, [1.0 / f.jacobi() for f in fields], Z, SZ)
-    amplitudes, its, res = solver.solve(rtol, max_it)
+    try:
+        SZ = ext.schur(Z) if sum(z.shape[1] for z in Z) else Z
+        solver = _LockstepDPCG(ext, rhs, [1.0 / f.jacobi() for f in fields], Z, SZ)
+        amplitudes, its, res = solver.solve(rtol, max_it)
+        modes = -ext.extend([a[:, None] for a in amplitudes])
+    finally:
+        ext.destroy()
     for f, it, r in zip(fields, its, res, strict=True):
         if r > rtol:
             raise ConvergenceError(
                 f"warping mode {f.side}: CG on the interface Schur complement stopped at "
                 f"relative residual {r:.2e} after {it} iterations "
                 f"(solver.warping_rtol = {rtol:g})")
-    modes = -ext.extend([a[:, None] for a in amplitudes])
     return [WarpingResult(side=f.side, mode=modes[:, j], iterations=its[j],
                           solves=ext.solves, residual=res[j]) for j, f in enumerate(fields)]
 
