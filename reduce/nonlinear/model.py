@@ -182,12 +182,35 @@ class NonlinearModel:
 
     # -- residual, tangent, mass --------------------------------------------------------
 
-    def _solid_residual(self) -> PETSc.Vec:
+    def set_displacement(self, u: np.ndarray, gravity=(0.0, 0.0, 0.0)) -> None:
+        """Set the owned solid DOFs u directly (all of them, clamped ones included) and g.
+
+        For assemblies of several solids (:mod:`reduce.nonlinear.assembly`), which map their
+        own unknowns to u; the rigid body and T of this model are not used.
+        """
+        self.u.x.array[:self.layout.n_dofs_local] = u
+        self.u.x.scatter_forward()
+        self._gravity.value[:] = gravity
+
+    def solid_residual(self) -> PETSc.Vec:
+        """Internal force r = ∂Π_solid/∂u at the current state (owned, overwritten next call)."""
         with self._r.localForm() as loc:
             loc.set(0.0)
         dolfinx.fem.petsc.assemble_vector(self._r, self._res_form)
         self._r.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return self._r
+
+    def solid_tangent(self) -> PETSc.Mat:
+        """K_t = ∂r/∂u at the current state (owned by the model, overwritten next call)."""
+        self._k.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self._k, self._jac_form)
+        self._k.assemble()
+        return self._k
+
+    @property
+    def solid_mass(self) -> PETSc.Mat:
+        """The constant mass matrix M of the solid DOFs (owned by the model)."""
+        return self._m
 
     def _rigid_force(self, load: Load) -> np.ndarray:
         q = self._q
@@ -199,7 +222,7 @@ class NonlinearModel:
     def residual(self, w: PETSc.Vec, load: Load, out: PETSc.Vec | None = None) -> PETSc.Vec:
         """R_w = Tᵀ r − Q − Q_g at w (sets the state)."""
         self.set_state(w, load)
-        r = self._solid_residual()
+        r = self.solid_residual()
         out = out if out is not None else self.create_w()
         self.t.multTranspose(r, out)
         if self.layout.shift:
@@ -235,10 +258,7 @@ class NonlinearModel:
         self.residual(w, load, out=tmp)
         if residual is None:
             tmp.destroy()
-        self._k.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(self._k, self._jac_form)
-        self._k.assemble()
-        self._kw = self._ptap(self._k, self._kw)
+        self._kw = self._ptap(self.solid_tangent(), self._kw)
         if self.layout.has_rigid:
             self._add_rigid_block(self._kw, self._second_derivative_term(load))
         return self._kw
