@@ -165,8 +165,20 @@ def _against_refined_fe(curves: dict[str, Curves], rows: list[Refinement]) -> li
 
 
 def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
-           refinements: list[Refinement], shapes: dict, seconds: dict[str, float]) -> str:
-    """The whole page (Markdown); ``shapes`` are the Fig. 11 mode shapes (may be empty)."""
+           refinements: list[Refinement], shapes: dict, seconds: dict[str, float],
+           variants=()) -> str:
+    """The whole page (Markdown).
+
+    Args:
+        flexure: Physical data.
+        resolution: Meshes and loads.
+        curves: Frequency curves per model.
+        refinements: Mesh-refinement rows.
+        shapes: The Fig. 11 mode shapes (may be empty).
+        seconds: Wall time per stage.
+        variants: :class:`cases.flexure.anticlastic.VariantResult` of the ν = 0 /
+            narrow-sheet study (may be empty).
+    """
     from cases.flexure import page_text, plots
 
     numbers = _Numbers(summary(flexure, curves))
@@ -186,7 +198,8 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
              "[flexure/frequencies.csv](flexure/frequencies.csv)):", "",
              *_frequency_table(curves), "",
              "Largest difference to the FE reference over all load steps, per mode (same M):",
-             "", *_deviation_table(curves), "", discussion.format_map(numbers), ""]
+             "", *_deviation_table(curves), "", discussion.format_map(numbers), "",
+             *_study(variants, curves, numbers)]
     if shapes:
         twist = {f"twist_{k}": f"{plots.twist_share(v):.2f}" for k, v in shapes.items()}
         twist.setdefault("twist_pos", "n/a")
@@ -201,3 +214,20 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
               "recomputed): " + ", ".join(f"{k} {v:.0f} s" for k, v in seconds.items()) + ".",
               "", page_text.HOW_TO, ""]
     return "\n".join(parts)
+
+
+def _study(variants, curves: dict[str, Curves], numbers: dict[str, str]) -> list[str]:
+    """The section on the ν = 0 / narrow-sheet study (empty if it was not run)."""
+    if not variants:
+        return []
+    from cases.flexure import anticlastic, page_text
+
+    numbers.update(anticlastic.numbers(list(variants), curves.get("FE")))
+    return ["## The cause of the SE-CW gap: ν = 0 and a narrow sheet", "",
+            page_text.STUDY.format_map(numbers), "",
+            "Largest SE-CW/FE difference per mode over the load steps of each variant:", "",
+            *anticlastic.worst_table(list(variants)), "",
+            "![SE-CW against FE for the three variants](flexure/anticlastic.png)", "",
+            page_text.STUDY_RESULT.format_map(numbers), "",
+            "Every step (also in [flexure/anticlastic.csv](flexure/anticlastic.csv)):", "",
+            *anticlastic.step_table(list(variants)), ""]

@@ -108,8 +108,9 @@ DISCUSSION = """## Discussion: ours against the paper
     a gap of up to 8.5 %.
   - *The strain definition.* The second-order ε1*, ε2* of the SPACAR beam, switched on in
     the superelements, change them by < 0.4 % (a separate run).
-- What we think the cause is: the geometrically nonlinear anticlastic (Searle–Ashwell)
-  behaviour of the wide sheet. This is our explanation, not a proof.
+- The cause is the geometrically nonlinear anticlastic (Searle–Ashwell) behaviour of the
+  wide sheet. The next section tests it: with ν = 0 the gap closes (worst
+  {study_base_max} → {study_nu0_max} on the same FE mesh). The mechanism:
   - A linear plate in pure bending curves anticlastically and is as stiff as a beam.
   - Once the Searle parameter β = h²/(R t) = h² ϕ/(l t) exceeds about 1, the anticlastic
     curvature is pushed into edge zones about √(R t) wide. With our geometry that happens
@@ -119,7 +120,7 @@ DISCUSSION = """## Discussion: ours against the paper
   - A superelement's stiffness is linear in its co-rotated frame, with interfaces rigid
     except for the warping shape. It cannot represent this change of the cross-section, so
     adding elements does not help.
-- Our data are consistent with that reading:
+- The main sweep shows the same signature:
   - The gap in mode 2 opens where β passes 1–10.
   - Across M = 0, the FE and SE-CW mode-2 curves have almost the same slope:
     {slope_FE} and {slope_SE-CW} Hz/(N m). Their even part (f(+0.02) + f(−0.02))/2 − f(0)
@@ -129,11 +130,61 @@ DISCUSSION = """## Discussion: ours against the paper
   - At ϕ = 0 the SE chain is the stiffer one in mode 1 ({zero_SE-CW_1}), because its rigid
     cuts suppress the anticlastic curvature already in the linear range. At large |ϕ| the
     solid overtakes it.
-  - A sharper test would need a superelement reduced about the deflected state, or more
-    deformable-interface modes.
+  - Closing the gap at ν = 0.3 would need a superelement reduced about the deflected
+    state, or more deformable-interface modes.
 - The paper's figure cannot be read numerically from its text. So all comparisons are
   with our own FE reference, and whether the paper's SE-CW curves carry the same offset is
   unknown."""
+
+STUDY = """The gap of SE-CW in the torsion modes was attributed above to the anticlastic
+(Searle–Ashwell) behaviour of the 40 mm wide sheet. Two variants test that
+(`cases/flexure/anticlastic.py`, a stage of `python -m cases flexure`; alone:
+`python -m cases.flexure.anticlastic`):
+- *ν = 0.* A plate with ν = 0 has no anticlastic curvature and no plate stiffening
+  1/(1 − ν²). Nothing else changes, in either model (G = E/2 then). If the hypothesis
+  holds, the gap must vanish.
+- *h = 10 mm, ν = 0.3* (same l and t). At the same ϕ, β = h² ϕ/(l t) is 16 times smaller:
+  {study_narrow_beta} instead of {study_base_beta} at the largest ϕ. The moments are scaled
+  by h/40 mm (max {study_narrow_mmax} N m), which keeps the beam-theory ϕ. The gap should
+  shrink.
+
+For each variant the quarter is reduced again with its data (SE-CW, same quarter mesh as
+above), and the FE model is swept on the same steps, M = 0, ±0.1, …, ±0.4 N m. The base
+case (ν = 0.3, h = 40 mm) is run again on the same FE mesh, so all three gaps are compared
+like for like.
+- The study's FE mesh is {study_fe_mesh}. In the base case it is within {study_mesh_check}
+  of the main sweep's mesh at the same steps. With ν = 0 it is within {study_nu0_mesh_check}
+  of {study_nu0_fine_mesh} at M = 0 and ±0.4 N m.
+- Both are small next to the gap."""
+
+STUDY_RESULT = """- **ν = 0 closes the gap.** Over all four modes and all steps, the worst SE-CW/FE
+  difference is {study_nu0_max}, against {study_base_max} for ν = 0.3 on the same mesh.
+  - Mode 2 (torsion): {study_nu0_2} at ϕ = {study_nu0_2_phi}, against {study_base_2} at
+    {study_base_2_phi}.
+  - Mode 4 (torsion for ϕ > 0): {study_nu0_4} at ϕ = {study_nu0_4_phi}, against
+    {study_base_4} at {study_base_4_phi}.
+  - Against the {study_nu0_fine_mesh} FE mesh at M = 0 and ±0.4 N m, SE-CW with ν = 0 is
+    within {study_nu0_fine_max}.
+  - So the superelement chain, the warping modes, the hinge chain and the moment
+    application are right. The gap at ν = 0.3 is the Poisson (anticlastic) effect, as
+    supposed. It is no longer a hypothesis.
+- **The narrow sheet shrinks the torsion gap, but does not close it.** Mode 2:
+  {study_narrow_2} at ϕ = {study_narrow_2_phi}; mode 4: {study_narrow_4} at
+  {study_narrow_4_phi}.
+  - β still reaches {study_narrow_beta}, past the transition at β ≈ 1, so this sheet too
+    leaves the linear anticlastic regime at large ϕ.
+  - Its mode 1 differs most at ϕ = 0: {study_narrow_1} at {study_narrow_1_phi}. That is
+    the linear side of the same effect. The rigid cuts, every 10 mm, are as far apart as
+    the sheet is high, so they suppress its free anticlastic curvature. The solid bends
+    nearly as a beam (E I); the cut segments tend to E I/(1 − ν²), up to 1.048 in
+    frequency. This mismatch is largest in the narrow sheet, whose solid is the most
+    beam-like. With ν = 0 the ϕ = 0 mode-1 difference of the wide sheet drops from
+    {study_base_zero_1} to {study_nu0_zero_1}.
+- In the wide sheet with ν = 0, SE-CW is still lower than FE by up to about 1.3–1.7 % in
+  modes 1 and 3 at the largest |ϕ|, even in ϕ. The {study_fe_mesh} FE mesh is itself stiff
+  there (mesh check above). The ν = 0.3 base case shows the same residual on that mesh
+  (modes 1 and 3: {study_base_1} and {study_base_3}); on the main FE mesh it shrinks to the
+  values of the deviation table."""
 
 DISCUSSION_NO_FE = """## Discussion
 
@@ -171,10 +222,14 @@ tables give the refined values, so the remaining uncertainty can be read off.
   difference.
 
 Through the thickness every mesh has two quadratic elements. They represent the linear
-bending strain exactly, and four elements change the FE frequencies by < 0.01 % (16 × 4 × 16
-against 16 × 2 × 16 at +0.4 N m, a separate run). The 8 × 2 × 8 FE mesh of the CI test is
-much too stiff under load (its ϕ at 0.4 N m is 5 % short), which is why the test checks the
-SE-CW–FE agreement within 2 % only at ϕ = 0."""
+bending strain exactly. Four elements change the FE frequencies by < 0.01 % (16 × 4 × 16
+against 16 × 2 × 16 at +0.4 N m, a separate run), and SE-C by < 0.01 % (1 mm quarter,
+4 against 2 through t, M = 0, ±0.1, …, ±0.4 N m, a separate run). The quarter's
+convergence is in-plane: the 1 mm quarter of the paper changes SE-C by 0.62 % (mode 2 at
++0.4 N m) when halved to 0.5 mm, so the default quarter is 0.5 mm.
+
+The 8 × 2 × 8 FE mesh of the CI test is much too stiff under load (its ϕ at 0.4 N m is 5 %
+short), which is why the test checks the SE-CW–FE agreement within 2 % only at ϕ = 0."""
 
 HOW_TO = """## Reproduce
 

@@ -46,6 +46,8 @@ class Resolution:
         fe_cells: Q2 hexahedra of the full flexure (along l, through t, along h).
         loads: The load path of the sweeps.
         refine_loads: Moments [N m] at which the mesh-refinement study is run.
+        study_fe_cells: FE mesh of the ν = 0 / narrow-sheet study (``cases.flexure.anticlastic``).
+        study_loads: Load path of that study.
     """
 
     quarter_size: float
@@ -53,6 +55,8 @@ class Resolution:
     fe_cells: tuple[int, int, int]
     loads: LoadPath = LoadPath()
     refine_loads: tuple[float, ...] = (0.0, 0.4, -0.4)
+    study_fe_cells: tuple[int, int, int] = (16, 2, 16)
+    study_loads: LoadPath = LoadPath(0.4, 0.1)
 
     def refined(self) -> Resolution:
         """One uniform refinement: in-plane edges halved, thickness cells kept."""
@@ -62,7 +66,8 @@ class Resolution:
 
 
 #: Full-resolution run (the committed docs/cases/flexure outputs).
-FULL = Resolution(quarter_size=1e-3, quarter_thickness=2, fe_cells=(32, 2, 32))
+FULL = Resolution(quarter_size=0.5e-3, quarter_thickness=2, fe_cells=(32, 2, 32))
 #: A coarse run for CI and quick looks: tiny meshes, five load steps per side.
 COARSE = Resolution(quarter_size=5e-3, quarter_thickness=2, fe_cells=(8, 2, 8),
-                    loads=LoadPath(0.4, 0.08), refine_loads=())
+                    loads=LoadPath(0.4, 0.08), refine_loads=(),
+                    study_fe_cells=(8, 2, 8), study_loads=LoadPath(0.4, 0.2))

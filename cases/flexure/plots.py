@@ -146,3 +146,29 @@ def figure11(shapes: dict[str, ModeShape], length: float, path: Path) -> Path:
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path
+
+
+def figure_study(results, path: Path) -> Path:
+    """f_SE-CW / f_FE − 1 [%] against ϕ_FE for each variant of the ν = 0 / narrow study.
+
+    Args:
+        results: :class:`cases.flexure.anticlastic.VariantResult` list.
+        path: The PNG file.
+    """
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, constrained_layout=True)
+    styles = ({"color": "black", "marker": "o"}, {"color": "tab:red", "marker": "s"},
+              {"color": "tab:blue", "marker": "^"})
+    for k, ax in enumerate(axes.flat):
+        for r, style in zip(results, styles, strict=False):
+            ax.plot(np.degrees(r.fe.phi), 100.0 * r.relative[:, k], ms=4, **style,
+                    label=f"{r.variant.description} (FE {'×'.join(map(str, r.fe_mesh))})")
+        ax.axhspan(-2.0, 2.0, color="tab:green", alpha=0.08)
+        ax.set_title(f"mode {k + 1}")
+        ax.set_ylabel("f_SE-CW / f_FE − 1 [%]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    for ax in axes[1]:
+        ax.set_xlabel("deflection angle ϕ of the FE model [°]")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path

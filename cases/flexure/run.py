@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from cases.flexure import page, plots, tables
+from cases.flexure import anticlastic, page, plots, tables
 from cases.flexure.curves import Curves, multibody_curves
 from cases.flexure.multibody import beam_model, superelement_model
 from cases.flexure.parameters import COARSE, FULL, Flexure, LoadPath, Resolution
@@ -39,6 +39,8 @@ class CaseResult:
         resolution: The meshes and the load path.
         curves: Frequency curves of "SE-C", "SE-CW", "NLB" and "FE" (if run).
         refinements: Mesh-refinement comparisons (empty if not run).
+        study: The ν = 0 / narrow-sheet study (:mod:`cases.flexure.anticlastic`; empty if
+            not run).
         seconds: Wall time of each part.
         outputs: Files written.
     """
@@ -47,6 +49,7 @@ class CaseResult:
     resolution: Resolution
     curves: dict[str, Curves]
     refinements: list[tables.Refinement]
+    study: list[anticlastic.VariantResult]
     seconds: dict[str, float]
     outputs: list[Path]
 
@@ -87,7 +90,7 @@ def _refinements(flexure, resolution, curves, work, reuse, progress) -> list[tab
 
 def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
          docs: str | Path | None = DOCS, reuse: bool = True, reference: bool = True,
-         refine: bool = True, flexure: Flexure | None = None,
+         refine: bool = True, study: bool = True, flexure: Flexure | None = None,
          progress: Callable[[str], None] | None = None) -> CaseResult:
     """Run the case.
 
@@ -99,6 +102,7 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
             the same loads; otherwise everything is computed again.
         reference: Run the full FE reference.
         refine: Run the mesh-refinement study.
+        study: Run the ν = 0 / narrow-sheet study (:mod:`cases.flexure.anticlastic`).
         flexure: Physical data.
         progress: Called with a line of text at every stage.
     """
@@ -114,6 +118,11 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
         curves["FE"] = fe_curves(flexure, resolution.fe_cells, resolution.loads, work,
                                  reuse=reuse, progress=progress)
         seconds["reference"] = time.perf_counter() - t0
+    variants = []
+    if study:
+        t0 = time.perf_counter()
+        variants = anticlastic.study(flexure, resolution, work, reuse, progress)
+        seconds["ν = 0 / narrow study"] = time.perf_counter() - t0
     rows = []
     if refine:
         t0 = time.perf_counter()
@@ -123,12 +132,14 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
     if docs is not None:
         shapes = fe_mode_shapes(resolution.fe_cells, resolution.loads, work) if reference \
             else {}
-        outputs = write_outputs(Path(docs), flexure, resolution, curves, rows, shapes, seconds)
-    return CaseResult(flexure, resolution, curves, rows, seconds, outputs)
+        outputs = write_outputs(Path(docs), flexure, resolution, curves, rows, shapes, seconds,
+                                variants)
+    return CaseResult(flexure, resolution, curves, rows, variants, seconds, outputs)
 
 
-def write_outputs(docs: Path, flexure, resolution, curves, rows, shapes, seconds) -> list[Path]:
-    """flexure.md, frequencies.csv, refinement.csv, fig10*.png, fig11.png under ``docs``."""
+def write_outputs(docs: Path, flexure, resolution, curves, rows, shapes, seconds,
+                  variants=()) -> list[Path]:
+    """flexure.md, frequencies.csv, refinement.csv, anticlastic.csv, fig10*.png, fig11.png."""
     folder = docs / "flexure"
     folder.mkdir(parents=True, exist_ok=True)
     ordered = [curves[k] for k in ("FE", "SE-C", "SE-CW", "NLB") if k in curves]
@@ -140,7 +151,10 @@ def write_outputs(docs: Path, flexure, resolution, curves, rows, shapes, seconds
         out.append(tables.write_refinement_csv(rows, folder / "refinement.csv"))
     if shapes:
         out.append(plots.figure11(shapes, flexure.length, folder / "fig11.png"))
-    text = page.render(flexure, resolution, curves, rows, shapes, seconds)
+    if variants:
+        out += [anticlastic.write_csv(variants, folder / "anticlastic.csv"),
+                plots.figure_study(variants, folder / "anticlastic.png")]
+    text = page.render(flexure, resolution, curves, rows, shapes, seconds, variants)
     (docs / "flexure.md").write_text(text)
     return [docs / "flexure.md", *out]
 
@@ -162,6 +176,8 @@ def cli(argv: list[str] | None = None) -> int:
                              "sweeps with the same loads (default: compute everything again)")
     parser.add_argument("--no-reference", action="store_true", help="skip the full FE model")
     parser.add_argument("--no-refine", action="store_true", help="skip the refinement study")
+    parser.add_argument("--no-study", action="store_true",
+                        help="skip the ν = 0 / narrow-sheet study of the SE-CW–FE gap")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, stream=sys.stderr)
     resolution = COARSE if args.coarse else FULL
@@ -170,7 +186,7 @@ def cli(argv: list[str] | None = None) -> int:
     try:
         result = main(resolution, work=args.out, docs=docs, reuse=args.reuse,
                       reference=not args.no_reference, refine=not args.no_refine,
-                      progress=say)
+                      study=not args.no_study, progress=say)
     except (ValueError, RuntimeError, OSError) as err:
         say(f"error: {err}")
         return 1
