@@ -222,7 +222,8 @@ def _modes(problem: Problem, spec: Spec, ksp, stages: _Stages,
     freqs = np.zeros(0)
     mass_error = 0.0
     if spec.modes.normal:
-        nm = normal_modes(problem, ksp, spec.modes.normal, tol=spec.solver.eigen_tolerance)
+        nm = normal_modes(problem, ksp, spec.modes.normal, tol=spec.solver.eigen_tolerance,
+                          method=spec.solver.eigen_method)
         columns.append(nm.modes)
         names += [f"normal_{i + 1}" for i in range(spec.modes.normal)]
         kinds += ["normal"] * spec.modes.normal

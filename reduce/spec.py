@@ -150,12 +150,17 @@ class OutputSpec:
     modes_file: Path | None = None
 
 
+#: The eigensolvers of the fixed-interface normal modes (reduce.modes.normal).
+EIGEN_METHODS = ("block-lanczos", "krylov-schur")
+
+
 @dataclass(frozen=True)
 class SolverSpec:
     """``[solver]``: MUMPS and iteration settings.
 
     ``blr``/``blr_tolerance``: MUMPS block low-rank factorisation (ICNTL(35), CNTL(7)).
-    ``eigen_tolerance``: SLEPc tolerance and bound on each pair's relative error.
+    ``eigen_tolerance``: eigensolver tolerance and bound on each pair's relative error;
+    ``eigen_method``: "block-lanczos" (default) or "krylov-schur" (SLEPc).
     ``warping_rtol``/``warping_max_it``: CG on the interface-normal Schur complement;
     ``warping_coarse_degree``: degree of its polynomial deflation space (−1: none).
     """
@@ -163,6 +168,7 @@ class SolverSpec:
     blr: bool = False
     blr_tolerance: float = 1e-8
     eigen_tolerance: float = 1e-10
+    eigen_method: str = "block-lanczos"
     warping_rtol: float = 1e-11
     warping_max_it: int = 5000
     warping_coarse_degree: int = 4
@@ -478,7 +484,7 @@ def _output(t: dict, base: Path) -> OutputSpec:
 
 
 def _solver(t: dict) -> SolverSpec:
-    _no_unknown(t, {"blr", "blr_tolerance", "eigen_tolerance", "warping_rtol",
+    _no_unknown(t, {"blr", "blr_tolerance", "eigen_tolerance", "eigen_method", "warping_rtol",
                     "warping_max_it", "warping_coarse_degree"}, "solver")
     blr = t.get("blr", False)
     if not isinstance(blr, bool):
@@ -490,8 +496,12 @@ def _solver(t: dict) -> SolverSpec:
     if isinstance(deg, bool) or not isinstance(deg, int) or not -1 <= deg <= 10:
         raise SpecError(f"spec: solver.warping_coarse_degree must be an integer in [-1, 10], "
                         f"got {deg!r}")
+    method = t.get("eigen_method", "block-lanczos")
+    if method not in EIGEN_METHODS:
+        raise SpecError(f"spec: solver.eigen_method must be one of {', '.join(EIGEN_METHODS)}, "
+                        f"got {method!r}")
     return SolverSpec(
-        warping_coarse_degree=deg, blr=blr,
+        warping_coarse_degree=deg, blr=blr, eigen_method=method,
         blr_tolerance=_number(t, "blr_tolerance", "solver", 1e-8, positive=True),
         eigen_tolerance=_number(t, "eigen_tolerance", "solver", 1e-10, positive=True),
         warping_rtol=_number(t, "warping_rtol", "solver", 1e-11, positive=True),
@@ -545,7 +555,9 @@ spec file keys (TOML; lengths in mesh.length_unit, material constants in SI):
   [solver]
     blr           MUMPS block low-rank factorisation (default false)
     blr_tolerance its dropping tolerance CNTL(7) (default 1e-8)
-    eigen_tolerance  SLEPc tolerance of the normal modes (default 1e-10)
+    eigen_tolerance  tolerance of the normal modes (default 1e-10)
+    eigen_method     "block-lanczos" (default; several modes per pass over the factor)
+                     or "krylov-schur" (SLEPc)
     warping_rtol     CG tolerance of the warping Schur complement (default 1e-11)
     warping_max_it   CG iteration limit (default 5000)
     warping_coarse_degree  polynomial degree of the CG deflation space (default 4; -1: none)

@@ -1,7 +1,8 @@
 """Fixed-interface normal modes W_f (Sect. 2.1.4).
 
-GHEP K_ii φ = λ M_ii φ with both interfaces clamped, solved by SLEPc Krylov–Schur
-with shift-and-invert about 0 through the clamped factorisation the caller owns.
+GHEP K_ii φ = λ M_ii φ with both interfaces clamped, solved with shift-and-invert
+about 0 through the clamped factorisation the caller owns: by block Lanczos
+(:mod:`reduce.modes.lanczos`, the default) or by SLEPc Krylov–Schur.
 The clamped rows carry diagonal 1 in K and 0 in M, so their spurious eigenvalues
 are infinite (anchors rule 6).  Every pair's relative error is checked, the modes
 are mass-normalised (φᵀ M φ = 1) and their sign fixed (largest component positive),
@@ -18,7 +19,10 @@ from petsc4py import PETSc
 import numpy as np
 
 from reduce import linalg, solvers
+from reduce.errors import ConvergenceError
+from reduce.modes.lanczos import block_lanczos
 from reduce.problem import Problem
+from reduce.spec import EIGEN_METHODS
 
 
 @dataclass(frozen=True)
@@ -30,8 +34,34 @@ class NormalModes:
     modes: np.ndarray
 
 
-def normal_modes(problem: Problem, ksp: PETSc.KSP, n: int, *, tol: float = 1e-10) -> NormalModes:
-    """The ``n`` lowest fixed-interface normal modes (block (n_owned, n))."""
+def normal_modes(problem: Problem, ksp: PETSc.KSP, n: int, *, tol: float = 1e-10,
+                 method: str = "block-lanczos") -> NormalModes:
+    """The ``n`` lowest fixed-interface normal modes (block (n_owned, n)).
+
+    ``method``: "block-lanczos" (:mod:`reduce.modes.lanczos`, n right-hand sides per
+    pass over the factor) or "krylov-schur" (SLEPc, one per pass).
+    """
+    if method == "block-lanczos":
+        lam, modes = _block_lanczos(problem, ksp, n, tol)
+    elif method == "krylov-schur":
+        lam, modes = _krylov_schur(problem, ksp, n, tol)
+    else:
+        raise ValueError(f"unknown eigen method {method!r}; choose from {EIGEN_METHODS}")
+    modes = _normalise(problem, modes)
+    return NormalModes(eigenvalues=lam, frequencies_hz=np.sqrt(lam) / (2 * np.pi), modes=modes)
+
+
+def _block_lanczos(problem: Problem, ksp: PETSc.KSP, n: int, tol: float):
+    r = block_lanczos(problem, ksp, n, tol=tol)
+    bound = 100 * max(tol, 1e-8)
+    worst = int(np.argmax(r.errors))
+    if not r.errors[worst] <= bound:
+        raise ConvergenceError(f"normal mode with λ = {r.eigenvalues[worst]:.6e}: relative "
+                               f"error {r.errors[worst]:.2e} exceeds {bound:.1e}")
+    return r.eigenvalues, r.vectors
+
+
+def _krylov_schur(problem: Problem, ksp: PETSc.KSP, n: int, tol: float):
     eps = solvers.make_eps(problem.K_clamped, problem.M_clamped, ksp, n, tol=tol)
     try:
         lam, vecs = solvers.solve_eps(eps, n, tol)
@@ -41,8 +71,7 @@ def normal_modes(problem: Problem, ksp: PETSc.KSP, n: int, *, tol: float = 1e-10
         # so the ST lets go of our KSP first.
         eps.getST().setKSP(PETSc.KSP().create(problem.comm))
         eps.destroy()
-    modes = _normalise(problem, modes)
-    return NormalModes(eigenvalues=lam, frequencies_hz=np.sqrt(lam) / (2 * np.pi), modes=modes)
+    return lam, modes
 
 
 def _normalise(problem: Problem, modes: np.ndarray) -> np.ndarray:
