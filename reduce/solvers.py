@@ -15,6 +15,7 @@ from slepc4py import SLEPc
 
 import numpy as np
 
+from reduce import linalg
 from reduce.errors import ConvergenceError
 
 
@@ -52,6 +53,39 @@ def block_solve(ksp: PETSc.KSP, B: PETSc.Mat) -> PETSc.Mat:
     """X = A⁻¹ B for a dense block of right-hand sides (one MatMatSolve)."""
     X = B.duplicate()
     ksp.matSolve(B, X)
+    return X
+
+
+def solve_block(ksp: PETSc.KSP, A: PETSc.Mat, B: np.ndarray) -> np.ndarray:
+    """X = A⁻¹ B for a NumPy block B (n_owned, k) of right-hand sides, one pass.
+
+    In one process B goes to MUMPS as a sparse right-hand side (ICNTL(20) = 1, through
+    a transposed AIJ matrix), so the forward elimination skips the parts of the tree
+    that B does not reach; for the interface lifts of the constraint and warping
+    modes that halves the cost of a solve.  MUMPS needs a sparse right-hand side
+    centralised on the host, which PETSc's parallel path does not give correctly
+    (checked: wrong results with 2 ranks), so in parallel B goes in dense.
+    """
+    if A.getComm().getSize() > 1:
+        Bm = linalg.dense(A, B)
+        Xm = block_solve(ksp, Bm)
+        X = linalg.to_block(Xm)
+        Bm.destroy()
+        Xm.destroy()
+        return X
+    rows = [np.flatnonzero(B[:, j]) for j in range(B.shape[1])]
+    indptr = np.concatenate([[0], np.cumsum([len(r) for r in rows])]).astype(PETSc.IntType)
+    indices = (np.concatenate(rows) if rows else np.zeros(0)).astype(PETSc.IntType)
+    values = np.concatenate([B[r, j] for j, r in enumerate(rows)]) if rows else np.zeros(0)
+    Bt = PETSc.Mat().createAIJ(size=(B.shape[1], B.shape[0]), csr=(indptr, indices, values),
+                               comm=A.getComm())
+    Bt.assemble()
+    Bs = PETSc.Mat().createTranspose(Bt)
+    Xm = linalg.dense(A, np.zeros_like(B))
+    ksp.getPC().getFactorMatrix().matSolve(Bs, Xm)
+    X = linalg.to_block(Xm)
+    for m in (Bt, Bs, Xm):
+        m.destroy()
     return X
 
 

@@ -51,12 +51,7 @@ def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray) -> np.
     G[fixed] = values[fixed]
     B = -linalg.apply(problem.K, G)
     B[fixed] = G[fixed]
-    Bm = linalg.dense(problem.K, B)
-    Xm = solvers.block_solve(ksp, Bm)
-    X = linalg.to_block(Xm)
-    Bm.destroy()
-    Xm.destroy()
-    return X
+    return solvers.solve_block(ksp, problem.K, B)
 
 
 def constraint_modes(problem: Problem, ksp: PETSc.KSP) -> np.ndarray:

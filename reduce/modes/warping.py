@@ -166,12 +166,7 @@ class _Extension:
         B = -self.rows.lift(G)
         fixed = self.rows.rows
         B[fixed] = G[fixed]
-        Bm = linalg.dense(self.problem.K, B)
-        Xm = solvers.block_solve(self.ksp, Bm)
-        X = linalg.to_block(Xm)
-        Bm.destroy()
-        Xm.destroy()
-        return X
+        return solvers.solve_block(self.ksp, self.problem.K, B)
 
     def schur(self, amplitudes: list[np.ndarray]) -> list[np.ndarray]:
         """[S_N1 A_1, S_N2 A_2, ...] with S_N A = Nᵀ (K E A)_c."""
