@@ -52,6 +52,7 @@ normal = {normal}
 [solver]
 blr = {blr}
 warping_coarse_degree = {degree}
+eigen_method = "{method}"
 
 [output]
 file = "se.h5"
@@ -89,13 +90,14 @@ def worker(spec_path: str) -> None:
             "frequencies_hz": r.frequencies_hz.tolist()}))
 
 
-def run_case(size: float, ranks: int, normal: int, blr: bool, degree: int = 4) -> dict:
+def run_case(size: float, ranks: int, normal: int, blr: bool, degree: int = 4,
+             method: str = "block-lanczos") -> dict:
     """One reduction in a fresh process; its JSON line with the load averages around it."""
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         spec = Path(tmp) / "bench.toml"
         spec.write_text(SPEC.format(size=size, normal=normal, blr=str(blr).lower(),
-                                    degree=degree))
+                                    degree=degree, method=method))
         cmd = [sys.executable, __file__, "--worker", str(spec)]
         if ranks > 1:
             cmd = [str(Path(sys.executable).parent / "mpiexec"), "-n", str(ranks), *cmd]
@@ -104,6 +106,7 @@ def run_case(size: float, ranks: int, normal: int, blr: bool, degree: int = 4) -
             raise RuntimeError(res.stderr)
         line = [s for s in res.stdout.splitlines() if s.startswith("{")][-1]
         return {"element_size": size, "normal": normal, "blr": blr, "coarse_degree": degree,
+                "eigen_method": method,
                 "load_before": load_before, "load_after": os.getloadavg(),
                 "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                 **json.loads(line)}
@@ -117,6 +120,8 @@ def main() -> None:
     p.add_argument("--blr", action="store_true")
     p.add_argument("--coarse-degree", type=int, default=4,
                    help="solver.warping_coarse_degree (polynomial deflation of the warping CG)")
+    p.add_argument("--eigen-method", default="block-lanczos",
+                   choices=("block-lanczos", "krylov-schur"), help="solver.eigen_method")
     p.add_argument("--out", type=Path, default=None, help="write all results as JSON")
     p.add_argument("--worker", help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -128,7 +133,8 @@ def main() -> None:
           f"{'proj':>6} {'modes':>6} {'all':>5} {'CG it':>6} {'RSS MB':>7} {'load':>9}")
     for size in args.sizes:
         for ranks in args.ranks:
-            r = run_case(size, ranks, args.normal, args.blr, args.coarse_degree)
+            r = run_case(size, ranks, args.normal, args.blr, args.coarse_degree,
+                         args.eigen_method)
             results.append(r)
             _print_row(r)
             if args.out:

@@ -131,34 +131,52 @@ class _Krylov:
 
     T Q = Q H + Q_next B E_lastᵀ: the residual of a Ritz pair (μ, Q y) of H is
     ‖B y_last‖, the relative one ‖B y_last‖ / μ (the shift-and-invert criterion).
-    M Q is kept beside Q, so a step costs one block solve and one product with M.
+    Q is kept as a list of blocks (no copying as the basis grows) and M Q is not kept
+    (M W is recomputed after each Gram–Schmidt pass instead), so the memory is one
+    vector per basis vector; a step costs one block solve and three products with M.
     """
 
     def __init__(self, pencil: _Pencil, start: np.ndarray):
         self.pencil = pencil
-        self.Q, self.MQ, _ = _orthonormalize(pencil, start, pencil.M_times(start))
-        self.H = np.zeros((self.Q.shape[1],) * 2)
-        self.current = slice(0, self.Q.shape[1])
-        self.B = np.zeros((0, self.Q.shape[1]))
-        self.next = self.M_next = np.zeros((self.Q.shape[0], 0))
+        Q0, self.M_current, _ = _orthonormalize(pencil, start, pencil.M_times(start))
+        self.Q = [Q0]
+        self.H = np.zeros((Q0.shape[1],) * 2)
+        self.current = slice(0, Q0.shape[1])
+        self.B = np.zeros((0, Q0.shape[1]))
+        self.next = self.M_next = np.zeros((Q0.shape[0], 0))
+
+    @property
+    def size(self) -> int:
+        """Number of basis vectors."""
+        return sum(q.shape[1] for q in self.Q)
+
+    def combine(self, Y: np.ndarray) -> np.ndarray:
+        """Q Y."""
+        out, start = np.zeros((self.Q[0].shape[0], Y.shape[1])), 0
+        for q in self.Q:
+            out += q @ Y[start: start + q.shape[1]]
+            start += q.shape[1]
+        return out
 
     def step(self) -> None:
         """Apply T to the newest block and extend Q and H (one block solve)."""
+        pencil = self.pencil
         if self.next.shape[1]:
-            m = self.Q.shape[1]
-            self.Q, self.MQ = np.hstack([self.Q, self.next]), np.hstack([self.MQ, self.M_next])
-            H = np.zeros((self.Q.shape[1],) * 2)
+            m = self.size
+            self.Q.append(self.next)
+            self.M_current = self.M_next
+            H = np.zeros((self.size,) * 2)
             H[:m, :m] = self.H
             H[m:, self.current] = self.B
-            self.H, self.current = H, slice(m, self.Q.shape[1])
-        pencil, Q, MQ = self.pencil, self.Q, self.MQ
-        W = pencil.solve(MQ[:, self.current])
+            self.H, self.current = H, slice(m, self.size)
+        W = pencil.solve(self.M_current)
         MW = pencil.M_times(W)
         length2 = float(np.trace(pencil.gram(W, MW)))
-        C = np.zeros((Q.shape[1], W.shape[1]))
+        C = np.zeros((self.size, W.shape[1]))
         for _ in range(2):  # block classical Gram–Schmidt, twice
-            D = pencil.gram(Q, MW)
-            W, MW, C = W - Q @ D, MW - MQ @ D, C + D
+            D = np.vstack([pencil.gram(q, MW) for q in self.Q])
+            W, C = W - self.combine(D), C + D
+            MW = pencil.M_times(W)
         self.H[:, self.current] = C
         self.next, self.M_next, self.B = _orthonormalize(pencil, W, MW, length2)
 
@@ -194,15 +212,15 @@ def block_lanczos(problem: Problem, ksp: PETSc.KSP, nev: int, *, tol: float = 1e
         krylov = _Krylov(pencil, start)
         for _ in range(max_blocks):
             krylov.step()
-            if krylov.Q.shape[1] < nev:
+            if krylov.size < nev:
                 continue
             _, Y, res = krylov.ritz(nev)
             if res.max() <= tol or krylov.exhausted:
-                return _result(pencil, krylov.Q @ Y, restart)
-        if krylov.Q.shape[1] < nev:
-            raise ConvergenceError(f"the clamped component has only {krylov.Q.shape[1]} "
+                return _result(pencil, krylov.combine(Y), restart)
+        if krylov.size < nev:
+            raise ConvergenceError(f"the clamped component has only {krylov.size} "
                                    f"free directions, {nev} normal modes were asked for")
-        X = krylov.Q @ Y  # explicit restart: the Ritz vectors and the newest directions
+        X = krylov.combine(Y)  # explicit restart: the Ritz vectors and the newest directions
         start = np.hstack([X, krylov.next[:, :b - nev]]) if b > nev else X
     raise ConvergenceError(f"block Lanczos: {nev} normal modes not converged after "
                            f"{max_restarts} restarts (largest relative residual "
