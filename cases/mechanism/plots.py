@@ -26,7 +26,7 @@ def figure14(sweep: Sweep, fe: list[FEState], path: Path) -> Path:
             line, = ax.plot(sweep.phi, sweep.frequencies[:, k], "-", lw=1.5,
                             label=f"SE mode {k + 1}")
             if len(fe):
-                ax.plot(fe_phi, fe_f[:, k], "o", mfc="none", color=line.get_color(), ms=7,
+                ax.plot(fe_phi, fe_f[:, k], "o", mfc="none", color=line.get_color(), ms=4,
                         label=f"FE mode {k + 1}")
         ax.set_yscale("log")
         ax.set_xlabel("deflection angle ϕ [°]")
@@ -34,6 +34,22 @@ def figure14(sweep: Sweep, fe: list[FEState], path: Path) -> Path:
         ax.set_title(f"{title}: SE (lines), full FE (circles)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def differences(moments: np.ndarray, diff: np.ndarray, path: Path) -> Path:
+    """SE/FE − 1 of f1 … f6 against M (the same load levels in both models)."""
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    for k in range(diff.shape[1]):
+        ax.plot(moments, 100 * diff[:, k], ".-", label=f"mode {k + 1}")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("M [N m]")
+    ax.set_ylabel("SE / FE − 1 [%]")
+    ax.set_title("Fig. 14: superelement model against the full FE model, same M")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, ncol=3)
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path

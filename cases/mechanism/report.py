@@ -36,6 +36,41 @@ def fe_csv(states: list[FEState], path: Path) -> Path:
     return _write(path, header, rows)
 
 
+def differences(sweep: Sweep, states: list[FEState]) -> tuple[np.ndarray, np.ndarray]:
+    """The FE load levels that the sweep also has, and SE/FE − 1 of f1 … f6 there.
+
+    Returns:
+        (M of the common levels (m,), SE/FE − 1 (m, 6)).
+    """
+    rows, moments = [], []
+    for s in states:
+        hit = np.flatnonzero(np.isclose(sweep.moment, s.moment, atol=1e-9))
+        if hit.size and s.frequencies.size:
+            moments.append(s.moment)
+            rows.append(sweep.frequencies[hit[0], :6] / s.frequencies[:6] - 1.0)
+    return np.array(moments), np.array(rows).reshape(-1, 6)
+
+
+def difference_csv(sweep: Sweep, states: list[FEState], path: Path) -> Path:
+    """M, ϕ of both models and SE/FE − 1 [%] of f1 … f6 at every common load level."""
+    moments, diff = differences(sweep, states)
+    fe_phi = {s.moment: s.phi for s in states}
+    header = ["M_N_m", "phi_SE_deg", "phi_FE_deg"] + [f"d{k + 1}_pct" for k in range(6)]
+    rows = ([f"{m:.4f}", f"{np.interp(m, sweep.moment, sweep.phi):.4f}", f"{fe_phi[m]:.4f}",
+             *(f"{100 * v:+.4f}" for v in d)] for m, d in zip(moments, diff, strict=True))
+    return _write(path, header, rows)
+
+
+def worst_differences(sweep: Sweep, states: list[FEState]) -> dict:
+    """Per mode: the largest |SE/FE − 1| over the common load levels and where it is."""
+    moments, diff = differences(sweep, states)
+    if not moments.size:
+        return {}
+    k = np.argmax(np.abs(diff), axis=0)
+    return {f"f{j + 1}": {"SE_over_FE_minus_1": float(diff[k[j], j]),
+                          "M_N_m": float(moments[k[j]])} for j in range(6)}
+
+
 def response_csv(response: Response, path: Path) -> Path:
     """t, M(t), ϕ(t), z7(t) of one time response."""
     rows = ([f"{t:.7f}", f"{m:.6g}", f"{p:.6f}", f"{z:.6e}"]

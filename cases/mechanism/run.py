@@ -5,7 +5,7 @@ model of Fig. 13 and runs (a) the frequency sweep at M = 0, ±0.02, …, ±0.6 N
 (b) the two time responses with gravity for the Eq. (40) actuation (Figs. 15, 16) and the
 frequency of the oscillation of node 7, (c) the gravity sag of node 7 at ϕ = 0, ±30°
 (Table 3).  The full nonlinear FE model of the whole mechanism (`cases.mechanism.fullfe`)
-gives the reference at a few load levels and the sag at ϕ = 0 and ±30°.  Writes CSV and PNG to
+gives the reference at the same load levels and the sag at ϕ = 0 and ±30°.  Writes CSV and PNG to
 the output folder; meshes and superelement files go to the work folder.
 """
 
@@ -29,8 +29,6 @@ REPO = Path(__file__).resolve().parents[2]
 DEFAULT_OUT = REPO / "docs" / "cases" / "mechanism"
 COARSE_OUT = Path("out/mechanism/coarse")
 DEFAULT_WORK = Path("out/mechanism")
-#: Load levels of the FE reference [N m] (full run; the coarse run uses ±0.6 only).
-FE_MOMENTS = (0.2, 0.4, 0.6)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,45 +68,72 @@ def _fe_cache(resolution: Resolution, work: Path, moments) -> tuple[Path, dict]:
 
 
 def _fe_reference(resolution: Resolution, work: Path, moments, progress):
-    """FE states at 0 and ±``moments`` and the sag at the Table 3 angles (cached in work)."""
+    """FE states at 0 and ±``moments`` and the sag at the Table 3 angles (cached in work).
+
+    Each branch starts from the unloaded state and steps through ``moments`` (ascending
+    |M|); the sag at ±30° continues from the last equilibrium of its branch under angle
+    control.  A branch's results are written to ``<cache>.partial.json`` as soon as it is
+    done, the cache itself at the end.
+    """
     from cases.mechanism import fullfe
+    from reduce.nonlinear.continuation import Solver
 
     cache, key = _fe_cache(resolution, work, moments)
     if cache.exists():
         stored = json.loads(cache.read_text())
         if stored["key"] == key:
             progress(f"FE: reusing {cache}")
-            states = [fullfe.FEState(s["moment"], s["phi"], s["z7"], np.array(s["f"]),
-                                     s["iterations"]) for s in stored["states"]]
-            return states, {float(a): v for a, v in stored["sag"]}
+            return _states(stored), {float(a): v for a, v in stored["sag"]}
     mesh = component_mesh(resolution.fe_component_size, work)
     fe = fullfe.MechanismFE(fullfe.build_parts(resolution.fe_cells, mesh))
+    solver = Solver(fe)
     progress(f"FE: {fe.n_solid_dofs} solid DOFs, {fe.n} unknowns")
-    states = fullfe.moment_path(fe, [0.0], progress=progress)
-    sag = {0.0: fullfe.sag_at(fe, 0.0)}
+    states = fullfe.moment_path(fe, [0.0], solver=solver, progress=progress)
+    sag = {0.0: fullfe.sag_at(fe, 0.0, solver=solver)}
+    progress(f"FE: sag at ϕ = 0: {sag[0.0]:.6e} m")
+    partial = cache.with_suffix(".partial.json")
     for sign in (1.0, -1.0):
         w = np.zeros(fe.n)
-        branch = fullfe.moment_path(fe, [sign * m for m in moments], w=w, progress=progress)
+        branch = fullfe.moment_path(fe, [sign * m for m in moments], w=w, solver=solver,
+                                    progress=progress)
         states += branch
         angle = sign * max(TABLE3_ANGLES)
-        sag[angle] = fullfe.sag_at(fe, angle, w, branch)
-        progress(f"FE: sag at ϕ = {angle:+g}°: {sag[angle]:.4e} m")
+        sag[angle] = fullfe.sag_at(fe, angle, w, solver, substeps=2)
+        progress(f"FE: sag at ϕ = {angle:+g}°: {sag[angle]:.6e} m")
+        partial.write_text(_dump(key, states, sag))
     states.sort(key=lambda s: s.moment)
-    cache.write_text(json.dumps({"key": key, "sag": list(sag.items()), "states": [
-        {"moment": s.moment, "phi": s.phi, "z7": s.z7, "f": s.frequencies.tolist(),
-         "iterations": s.iterations} for s in states]}, indent=1))
+    cache.write_text(_dump(key, states, sag))
     return states, sag
 
 
+def _dump(key: dict, states, sag: dict) -> str:
+    return json.dumps({"key": key, "sag": list(sag.items()), "states": [
+        {"moment": s.moment, "phi": s.phi, "z7": s.z7, "f": s.frequencies.tolist(),
+         "iterations": s.iterations} for s in states]}, indent=1)
+
+
+def _states(stored: dict) -> list:
+    from cases.mechanism.fullfe import FEState
+
+    return [FEState(s["moment"], s["phi"], s["z7"], np.array(s["f"]), s["iterations"])
+            for s in stored["states"]]
+
+
+def fe_levels(resolution: Resolution) -> tuple[float, ...]:
+    """The positive load levels of the FE reference: those of the sweep (|M| ascending)."""
+    return tuple(float(m) for m in resolution.loads.moments() if m > 0)
+
+
 def fe_only(resolution: Resolution = FULL, work: Path = DEFAULT_WORK,
-            moments: Sequence[float] = FE_MOMENTS,
+            moments: Sequence[float] | None = None,
             progress: Callable[[str], None] = _quiet):
     """Only the FE reference (fills the cache that `main` reuses)."""
+    moments = fe_levels(resolution) if moments is None else moments
     return _fe_reference(resolution, work, moments, progress)
 
 
 def main(resolution: Resolution = FULL, out: Path | None = DEFAULT_OUT,
-         work: Path = DEFAULT_WORK, fe: bool = True, fe_moments: Sequence[float] = FE_MOMENTS,
+         work: Path = DEFAULT_WORK, fe: bool = True, fe_moments: Sequence[float] | None = None,
          progress: Callable[[str], None] = _quiet) -> MechanismResult:
     """Run the case; write CSV and PNG files to ``out`` (None: write nothing)."""
     seconds, t0 = {}, time.perf_counter()
@@ -138,7 +163,8 @@ def main(resolution: Resolution = FULL, out: Path | None = DEFAULT_OUT,
     lap("transient")
     states, sag_fe = [], {}
     if fe:
-        states, sag_fe = _fe_reference(resolution, Path(work), fe_moments, progress)
+        moments = fe_levels(resolution) if fe_moments is None else fe_moments
+        states, sag_fe = _fe_reference(resolution, Path(work), moments, progress)
         lap("fe")
     files = {}
     if out is not None:
@@ -160,6 +186,10 @@ def _write(out: Path, sweep, states, responses, sag_se, sag_fe, summary) -> dict
              "table3_png": plots.table3(sag_se, sag_fe, out / "table3.png")}
     if states:
         files["fe"] = report.fe_csv(states, out / "fe_frequencies.csv")
+        files["differences"] = report.difference_csv(sweep, states, out / "differences.csv")
+        files["fig14_differences"] = plots.differences(*report.differences(sweep, states),
+                                                       out / "fig14_differences.png")
+        summary["worst_SE_over_FE_minus_1"] = report.worst_differences(sweep, states)
     for r, name in zip(responses, ("response_undeformed", "response_equilibrium"), strict=True):
         files[name] = report.response_csv(r, out / f"{name}.csv")
     files["summary"] = out / "summary.json"
@@ -197,12 +227,10 @@ def cli(argv: Sequence[str] | None = None) -> int:
         if not args.quiet:
             sys.stderr.write(message + "\n")
 
-    fe_moments = (0.3, 0.6) if args.coarse else FE_MOMENTS
     if args.fe_only:
-        fe_only(resolution, work, fe_moments, progress)
+        fe_only(resolution, work, progress=progress)
         return 0
-    result = main(resolution, out=out, work=work, fe=not args.no_fe,
-                  fe_moments=fe_moments, progress=progress)
+    result = main(resolution, out=out, work=work, fe=not args.no_fe, progress=progress)
     s = result.sweep
     sys.stdout.write(f"Sect. 5.3 mechanism: {s.n_dof} DOFs, ϕ = {s.phi[0]:+.2f}° … "
                      f"{s.phi[-1]:+.2f}° for M = ±{resolution.loads.max_moment} N m\n")

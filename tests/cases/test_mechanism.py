@@ -50,10 +50,10 @@ def test_frequencies_at_zero_deflection_match_fe(superelements, fe):
     flexure.md), and the coarse 4 × 2 × 4 FE flexure and the 5 mm quarter add ≲ 1 %.
     """
     from cases.mechanism.fullfe import frequencies
-    from reduce.nonlinear.model import Load
+    from reduce.nonlinear.assembly import BodyLoad
 
     f_se = solve_eigen(build(superelements).model, n_modes=3).frequencies_hz
-    f_fe = frequencies(fe, np.zeros(fe.n), Load(), 3)
+    f_fe = frequencies(fe, np.zeros(fe.n), BodyLoad(), 3)
     np.testing.assert_allclose(f_se, f_fe, rtol=3e-2)
 
 
