@@ -61,10 +61,14 @@ class Solver:
         tol: Convergence when |Δwᵀ R| ≤ ``tol`` times its first value in the solve (or
             below 1e-24 J, round-off).
         max_iterations: Newton iterations before giving up.
+        divergence: Give up early when |Δwᵀ R| exceeds this times its first value (a step
+            that is too large; halving it is cheaper than iterating on).
     """
 
-    def __init__(self, assembly: Assembly, tol: float = 1e-11, max_iterations: int = 20):
+    def __init__(self, assembly: Assembly, tol: float = 1e-11, max_iterations: int = 20,
+                 divergence: float = 1e6):
         self.assembly, self.tol, self.max_iterations = assembly, tol, max_iterations
+        self.divergence = divergence
         self.ksp = direct_solver(MPI.COMM_SELF)
         self._b, self._x = self.assembly.create_vecs()
         self.factorizations = 0
@@ -109,7 +113,7 @@ class Solver:
             self.factorize(k)
             dw = self.solve(-r)
             energy = abs(float(dw @ r))
-            if not np.isfinite(energy) or (first is not None and energy > 1e6 * first):
+            if not np.isfinite(energy) or (first is not None and energy > self.divergence * first):
                 break
             w += dw
             first = first or max(energy, 1e-300)

@@ -20,12 +20,12 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from reduce.nonlinear import continuation as cont  # noqa: E402
-from reduce.nonlinear.assembly import Assembly, BodyLoad, attach  # noqa: E402
-from reduce.nonlinear.material import SaintVenantKirchhoff  # noqa: E402
-from reduce.nonlinear.model import Load, NonlinearModel  # noqa: E402
-from reduce.nonlinear.rigid import RigidBody  # noqa: E402
-from reduce.nonlinear.rotations import rotation_matrix  # noqa: E402
+from reduce.nonlinear import continuation as cont
+from reduce.nonlinear.assembly import Assembly, BodyLoad, attach
+from reduce.nonlinear.material import SaintVenantKirchhoff
+from reduce.nonlinear.model import Load, NonlinearModel
+from reduce.nonlinear.rigid import RigidBody
+from reduce.nonlinear.rotations import rotation_matrix
 
 pytestmark = pytest.mark.petsc
 
