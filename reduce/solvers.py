@@ -59,26 +59,31 @@ def block_solve(ksp: PETSc.KSP, B: PETSc.Mat) -> PETSc.Mat:
 def solve_block(ksp: PETSc.KSP, A: PETSc.Mat, B: np.ndarray) -> np.ndarray:
     """X = A⁻¹ B for a NumPy block B (n_owned, k) of right-hand sides, one pass.
 
-    In one process B goes to MUMPS as a sparse right-hand side (ICNTL(20) = 1, through
-    a transposed AIJ matrix), so the forward elimination skips the parts of the tree
+    B goes to MUMPS as a sparse right-hand side (ICNTL(20) = 1, through a transposed
+    AIJ matrix), so the forward elimination skips the parts of the elimination tree
     that B does not reach; for the interface lifts of the constraint and warping
-    modes that halves the cost of a solve.  MUMPS needs a sparse right-hand side
-    centralised on the host, which PETSc's parallel path does not give correctly
-    (checked: wrong results with 2 ranks), so in parallel B goes in dense.
+    modes that saves about 40 % of a solve.  MUMPS wants a sparse right-hand side
+    centralised on the host, and PETSc passes on only the host's diagonal block, so
+    the nonzeros are gathered into a Bᵀ that rank 0 owns entirely (rows and columns).
     """
-    if A.getComm().getSize() > 1:
-        Bm = linalg.dense(A, B)
-        Xm = block_solve(ksp, Bm)
-        X = linalg.to_block(Xm)
-        Bm.destroy()
-        Xm.destroy()
-        return X
-    rows = [np.flatnonzero(B[:, j]) for j in range(B.shape[1])]
-    indptr = np.concatenate([[0], np.cumsum([len(r) for r in rows])]).astype(PETSc.IntType)
-    indices = (np.concatenate(rows) if rows else np.zeros(0)).astype(PETSc.IntType)
-    values = np.concatenate([B[r, j] for j, r in enumerate(rows)]) if rows else np.zeros(0)
-    Bt = PETSc.Mat().createAIJ(size=(B.shape[1], B.shape[0]), csr=(indptr, indices, values),
-                               comm=A.getComm())
+    comm = A.getComm()
+    start = A.getOwnershipRange()[0]
+    mine = [np.flatnonzero(B[:, j]) for j in range(B.shape[1])]
+    local = [(start + r, B[r, j]) for j, r in enumerate(mine)]
+    parts = comm.tompi4py().gather(local, root=0)
+    n, k = A.getSize()[0], B.shape[1]
+    if comm.getRank() == 0:
+        cols = [(np.concatenate([q[j][0] for q in parts]), np.concatenate([q[j][1] for q in parts]))
+                for j in range(k)]
+        indptr = np.concatenate([[0], np.cumsum([len(c[0]) for c in cols])])
+        indices = np.concatenate([c[0] for c in cols]) if k else np.zeros(0)
+        values = np.concatenate([c[1] for c in cols]) if k else np.zeros(0)
+        sizes = ((k, k), (n, n))
+    else:
+        indptr, indices, values = np.zeros(1), np.zeros(0), np.zeros(0)
+        sizes = ((0, k), (0, n))
+    Bt = PETSc.Mat().createAIJ(size=sizes, comm=comm, csr=(
+        indptr.astype(PETSc.IntType), indices.astype(PETSc.IntType), values))
     Bt.assemble()
     Bs = PETSc.Mat().createTranspose(Bt)
     Xm = linalg.dense(A, np.zeros_like(B))
