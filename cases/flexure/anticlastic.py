@@ -2,9 +2,9 @@
 
 The hypothesis (docs/cases/flexure.md): the gap comes from the geometrically nonlinear
 anticlastic (Searle–Ashwell) behaviour of the wide sheet, which a superelement whose
-stiffness is linear in its co-rotated frame (Eqs. 15–17) cannot represent.  Two variants
-test it, each with SE-CW (the quarter reduced again with the variant's data) and the full
-solid FE reference on the same loads:
+stiffness is constant in its co-rotated frame (S of Eqs. 16, 20) cannot represent.  Two
+variants test it, each with SE-CW (the quarter reduced again with the variant's data) and
+the full solid FE reference on the same loads:
 
 - ν = 0 removes the anticlastic curvature and the plate stiffening 1/(1 − ν²) altogether;
   if the gap is anticlastic it must vanish;

@@ -236,6 +236,7 @@ HOW_TO = """## Reproduce
 ```
 .venv/bin/python -m cases flexure            # everything, about 1 h 15 min on 2 shared cores
 .venv/bin/python -m cases flexure --reuse    # reuse superelements and stored FE sweeps
+.venv/bin/python -m cases.flexure.anticlastic  # only the ν = 0 / narrow-sheet study
 .venv/bin/python -m cases flexure --coarse   # tiny meshes, 5 steps per side, pages to out/
 .venv/bin/pytest tests/cases/test_flexure.py # the coarse checks (about 40 s)
 ```

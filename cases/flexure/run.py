@@ -102,7 +102,8 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
             the same loads; otherwise everything is computed again.
         reference: Run the full FE reference.
         refine: Run the mesh-refinement study.
-        study: Run the ν = 0 / narrow-sheet study (:mod:`cases.flexure.anticlastic`).
+        study: Run the ν = 0 / narrow-sheet study (:mod:`cases.flexure.anticlastic`; only
+            with ``reference``, since it compares with FE).
         flexure: Physical data.
         progress: Called with a line of text at every stage.
     """
@@ -119,7 +120,7 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
                                  reuse=reuse, progress=progress)
         seconds["reference"] = time.perf_counter() - t0
     variants = []
-    if study:
+    if study and reference:
         t0 = time.perf_counter()
         variants = anticlastic.study(flexure, resolution, work, reuse, progress)
         seconds["ν = 0 / narrow study"] = time.perf_counter() - t0
@@ -177,7 +178,8 @@ def cli(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-reference", action="store_true", help="skip the full FE model")
     parser.add_argument("--no-refine", action="store_true", help="skip the refinement study")
     parser.add_argument("--no-study", action="store_true",
-                        help="skip the ν = 0 / narrow-sheet study of the SE-CW–FE gap")
+                        help="skip the ν = 0 / narrow-sheet study of the SE-CW–FE gap "
+                             "(also skipped with --no-reference)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, stream=sys.stderr)
     resolution = COARSE if args.coarse else FULL

@@ -6,7 +6,9 @@ Physics checked (independent references in brackets):
 - SE-C, SE-CW, NLB have 24, 27, 24 DOFs [Sect. 5.1];
 - torsion frequency at ϕ = 0: SE-C (warping suppressed at 5 cuts) > SE-CW (suppressed at
   both ends only) > NLB (free warping) [Sect. 5.1 discussion];
-- SE-CW torsion frequency equals that of the full solid FE model [the FE model itself].
+- SE-CW torsion frequency equals that of the full solid FE model [the FE model itself];
+- with ν = 0 (no anticlastic curvature) the SE-CW–FE torsion gap under load mostly
+  vanishes [the FE model with ν = 0].
 """
 
 import numpy as np
@@ -79,8 +81,8 @@ def test_torsion_ordering_at_zero_deflection(quarters):
 def test_se_cw_torsion_matches_full_fe(quarters, tmp_path):
     """SE-CW against the nonlinear solid FE model, at ϕ = 0 and at M = +0.1 N m (ϕ ≈ 9°).
 
-    ϕ = 0, tolerance 2 %: on fine meshes (1 mm quarter, 32 × 2 × 32 FE) the two agree to
-    0.05 %; the coarse meshes here (5 mm quarter, 8 × 2 × 8 FE) are each ≲ 1 % stiff in
+    ϕ = 0, tolerance 2 %: on fine meshes (0.5 mm quarter, 32 × 2 × 32 FE) the two agree to
+    0.1 %; the coarse meshes here (5 mm quarter, 8 × 2 × 8 FE) are each ≲ 1 % stiff in
     torsion (docs/cases/flexure.md, mesh refinement).  Under load the 8 × 2 × 8 FE mesh is
     too stiff to be a reference within a few percent (its ϕ is 5 % short at 0.4 N m), so
     at M = 0.1 N m only the ranking is asserted: SE-CW is much closer to FE than SE-C, NLB.
@@ -113,3 +115,21 @@ def test_coarse_case_writes_page_and_files(tmp_path):
     rows = (tmp_path / "docs" / "flexure" / "frequencies.csv").read_text().splitlines()
     assert len(rows) == n + 1
     assert (tmp_path / "docs" / "flexure" / "fig10.png").stat().st_size > 10_000
+
+
+@pytest.mark.petsc
+def test_poisson_zero_closes_torsion_gap(tmp_path):
+    """ν = 0 removes the anticlastic effect, and with it the SE-CW–FE torsion gap.
+
+    docs/cases/flexure.md (cause of the SE-CW gap), 0.5 mm quarter and 16 × 2 × 16 FE: the
+    mode-2 gap at M = −/+0.1 N m (ϕ ≈ ∓9°) is −5.7 / −6.1 % for ν = 0.3 and −0.0 / −0.1 %
+    for ν = 0.  The coarse meshes here give −4.9 / −6.1 % and +0.0 / +0.1 %.  At ±0.4 N m
+    the 8 × 2 × 8 FE mesh is itself 6–10 % stiff in every mode, so the test stays at ±0.1.
+    """
+    from cases.flexure.anticlastic import run_variant, variants
+
+    base, nu0, _ = variants(FLEX, LoadPath(0.1, 0.1))
+    gaps = {v.name: run_variant(v, COARSE, (8, 2, 8), tmp_path).relative[[0, 2], TORSION]
+            for v in (base, nu0)}  # rows 0, 2: M = −0.1, +0.1 N m
+    assert np.all(gaps["base"] < -0.04), gaps
+    assert np.all(np.abs(gaps["nu0"]) < 0.01), gaps
