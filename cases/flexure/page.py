@@ -122,6 +122,9 @@ def summary(flexure: Flexure, curves: dict[str, Curves]) -> dict[str, str]:
             out[f"zero_{k}_{m + 1}"] = f"{100 * rel0[m]:+.2f} %"
     for k in ("FE", "SE-CW"):
         out.update(_around_zero(curves[k], i0))
+    rel4 = np.abs(curves["SE-CW"].frequencies[i0:, 3] / fe.frequencies[i0:, 3] - 1)
+    past = np.flatnonzero(rel4 > 0.02)
+    out["mode4_2pct"] = f"{np.degrees(fe.phi[i0 + past[0]]):+.0f}°" if past.size else "never"
     lo, hi = agreement_range(curves["SE-CW"], fe, 0.02)
     out["range_lo"], out["range_hi"] = f"{np.degrees(lo):+.1f}°", f"{np.degrees(hi):+.1f}°"
     lo13 = agreement_range(select_modes(curves["SE-CW"], (0, 2)), select_modes(fe, (0, 2)),
@@ -186,6 +189,14 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
                     for r in refinements})
     numbers.update({f"refmesh_{r.label}": f"{r.mesh} → {r.refined_mesh}"
                     for r in refinements})
+    if refinements and "FE" in curves and not any(r.label == "FE" for r in refinements) \
+            and tuple(resolution.fe_cells) == page_text.STORED_FE_REFINEMENT_MESH:
+        numbers.update(page_text.STORED_FE_REFINEMENT)
+        numbers["fe_stored_note"] = page_text.FE_STORED_NOTE
+    if variants:
+        from cases.flexure import anticlastic
+
+        numbers.update(anticlastic.numbers(list(variants), curves.get("FE")))
     discussion = page_text.DISCUSSION if "FE" in curves else page_text.DISCUSSION_NO_FE
     parts = [page_text.INTRO, "## Data", "", *_parameters(flexure, resolution), "",
              page_text.DATA.format_map(numbers), "",
@@ -208,6 +219,7 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
                   page_text.FIG11.format(**twist), ""]
     parts += ["## Mesh refinement", "", page_text.REFINEMENT.format_map(numbers), "",
               *_refinement_table(refinements), "", *_against_refined_fe(curves, refinements),
+              *([numbers["fe_stored_note"], ""] if "fe_stored_note" in numbers else []),
               "## Run time", "",
               "Wall time of the invocation that wrote this page, 2 shared cores (with "
               "`--reuse`, stored superelement files and FE steps are read back, not "
@@ -217,12 +229,14 @@ def render(flexure: Flexure, resolution: Resolution, curves: dict[str, Curves],
 
 
 def _study(variants, curves: dict[str, Curves], numbers: dict[str, str]) -> list[str]:
-    """The section on the ν = 0 / narrow-sheet study (empty if it was not run)."""
+    """The section on the ν = 0 / narrow-sheet study (empty if it was not run).
+
+    ``numbers`` must already hold :func:`cases.flexure.anticlastic.numbers`.
+    """
     if not variants:
         return []
     from cases.flexure import anticlastic, page_text
 
-    numbers.update(anticlastic.numbers(list(variants), curves.get("FE")))
     return ["## The cause of the SE-CW gap: ν = 0 and a narrow sheet", "",
             page_text.STUDY.format_map(numbers), "",
             "Largest SE-CW/FE difference per mode over the load steps of each variant:", "",

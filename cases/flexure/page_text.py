@@ -94,7 +94,7 @@ DISCUSSION = """## Discussion: ours against the paper
     {worst_SE-CW_4} at ϕ = {worst_SE-CW_4_phi}.
   - In both torsion modes SE-CW is the softer one (second figure). In mode 2 the gap opens
     within the first few degrees and then stays at 4–9 %. In mode 4, a torsion mode only
-    for ϕ > 0, it grows steadily with ϕ and passes 2 % near +17°.
+    for ϕ > 0, it grows steadily with ϕ and passes 2 % near {mode4_2pct}.
   - On the log scale of Fig. 10 this is a small offset. SE-CW still follows the reference
     far better than SE-C and NLB, which is the paper's qualitative claim.
 - What we ruled out as the cause:
@@ -104,8 +104,8 @@ DISCUSSION = """## Discussion: ours against the paper
     16 × 2 × 16 at +0.4 N m, a separate run).
   - *The quarter mesh.* Its refinement changes SE-CW by at most {ref_SE-CW}.
   - *The number of superelements.* Eight superelements reduced from an eighth of the
-    flexure give the same frequencies at ±0.4 N m within 0.8 % (a separate run), against
-    a gap of up to 8.5 %.
+    flexure give the same frequencies at ±0.4 N m within 0.8 % (a separate run, 1 mm
+    quarter), against a gap of up to {worst_SE-CW}.
   - *The strain definition.* The second-order ε1*, ε2* of the SPACAR beam, switched on in
     the superelements, change them by < 0.4 % (a separate run).
 - The cause is the geometrically nonlinear anticlastic (Searle–Ashwell) behaviour of the
@@ -180,11 +180,25 @@ STUDY_RESULT = """- **ν = 0 closes the gap.** Over all four modes and all steps
     frequency. This mismatch is largest in the narrow sheet, whose solid is the most
     beam-like. With ν = 0 the ϕ = 0 mode-1 difference of the wide sheet drops from
     {study_base_zero_1} to {study_nu0_zero_1}.
-- In the wide sheet with ν = 0, SE-CW is still lower than FE by up to about 1.3–1.7 % in
-  modes 1 and 3 at the largest |ϕ|, even in ϕ. The {study_fe_mesh} FE mesh is itself stiff
-  there (mesh check above). The ν = 0.3 base case shows the same residual on that mesh
-  (modes 1 and 3: {study_base_1} and {study_base_3}); on the main FE mesh it shrinks to the
-  values of the deviation table."""
+- What remains in the wide sheet with ν = 0 on the {study_fe_mesh} mesh, up to
+  {study_nu0_1} (mode 1) and {study_nu0_3} (mode 3) at the largest |ϕ|, is mostly the
+  stiffness of that FE mesh. The ν = 0.3 base case shows the same residual in these modes
+  there ({study_base_1} and {study_base_3}), and on {study_nu0_fine_mesh} the ν = 0
+  difference is within {study_nu0_fine_max}."""
+
+#: The FE refinement of the run of 2026-12-14 (commit 09fbafe, docs/cases/flexure/
+#: refinement.csv there): quoted when the refined FE model is not run (``--no-refine-fe``)
+#: on the same FE mesh.  The FE code and mesh of the reference have not changed since: its
+#: 32 × 2 × 32 frequencies are the same to the printed digits.
+STORED_FE_REFINEMENT_MESH = (32, 2, 32)
+FE_STORED_NOTE = """The 64 × 2 × 64 FE model was not run again for this page: on the shared
+machine, with the memory left by the other jobs, it was killed out of memory. The table
+quotes its result from the run of commit 09fbafe, where it changed the FE frequencies by at
+most 0.25 % at M = 0 and ±0.4 N m; SE-CW (1 mm quarter) against it was −8.39 % in mode 2
+at −0.4 N m and −7.92 % in mode 4 at +0.4 N m. The FE model and mesh have not changed
+since: the 32 × 2 × 32 frequencies of this run are the earlier ones to the printed digits."""
+STORED_FE_REFINEMENT = {"refmesh_FE": "32x2x32 → 64x2x64 (earlier run, commit 09fbafe)",
+                        "ref_FE": "0.25 %"}
 
 DISCUSSION_NO_FE = """## Discussion
 
@@ -218,8 +232,7 @@ Our bar was < 0.5 %. Where a number above exceeds it, the bar is not met on that
 tables give the refined values, so the remaining uncertainty can be read off.
 - Every refinement lowers the frequencies: all meshes are stiff.
 - In the torsion modes 2 and 4, refining the FE mesh moves it toward SE-CW, so the SE-CW
-  deviation to the refined FE model (last table) is the better estimate of the modelling
-  difference.
+  deviation to the refined FE model is the better estimate of the modelling difference.
 
 Through the thickness every mesh has two quadratic elements. They represent the linear
 bending strain exactly. Four elements change the FE frequencies by < 0.01 % (16 × 4 × 16
@@ -234,15 +247,21 @@ short), which is why the test checks the SE-CW–FE agreement within 2 % only at
 HOW_TO = """## Reproduce
 
 ```
-.venv/bin/python -m cases flexure            # everything, about 1 h 15 min on 2 shared cores
+.venv/bin/python -m cases flexure            # everything; > 6 GB for the 64 × 2 × 64 FE model
+.venv/bin/python -m cases flexure --no-refine-fe  # without it: about 1 h 5 min, 6.1 GB peak
 .venv/bin/python -m cases flexure --reuse    # reuse superelements and stored FE sweeps
 .venv/bin/python -m cases.flexure.anticlastic  # only the ν = 0 / narrow-sheet study
 .venv/bin/python -m cases flexure --coarse   # tiny meshes, 5 steps per side, pages to out/
-.venv/bin/pytest tests/cases/test_flexure.py # the coarse checks (about 40 s)
+.venv/bin/pytest tests/cases/test_flexure.py # the coarse checks (about 35 s)
 ```
 
 - The work folder (`--out`, default `out/flexure`) holds the meshes, the superelement files
   with the spec that made them (`*.spec.json`), and the FE sweeps. The sweeps are stored
   step by step as `steps.csv` plus `state.h5`, and resume after the last stored step.
 - Progress goes to stderr.
-- The FE reference runs serially."""
+- The FE reference runs serially.
+- Time and memory, measured on 2 shared cores for this page: the 0.5 mm quarters reduce
+  in about 1.5 min each (1.7 GB), the 32 × 2 × 32 sweep takes about 37 min (1.1 GB), the
+  study about 10 min, and the 0.25 mm quarters of the refinement about 6 min each (5.4 GB
+  and 6.1 GB peak). The 64 × 2 × 64 FE refinement needs more than 6 GB (it was killed at
+  5.1 GB with the machine full); its run time in the earlier run was not recorded."""

@@ -63,8 +63,9 @@ def _superelement_curves(flexure, resolution, work, reuse, progress, loads=None)
     return out
 
 
-def _refinements(flexure, resolution, curves, work, reuse, progress) -> list[tables.Refinement]:
-    """Frequencies at ``resolution.refine_loads`` on the refined quarter and FE meshes."""
+def _refinements(flexure, resolution, curves, work, reuse, progress, fe=True
+                 ) -> list[tables.Refinement]:
+    """Frequencies at ``resolution.refine_loads`` on the refined quarter and (``fe``) FE meshes."""
     moments = resolution.refine_loads
     if not moments:
         return []
@@ -79,7 +80,7 @@ def _refinements(flexure, resolution, curves, work, reuse, progress) -> list[tab
     quarter_fine = f"quarter {fine.quarter_size * 1e3:g} mm, {fine.quarter_thickness} through t"
     rows = [tables.refinement(label, quarter, quarter_fine, curves[label], se[label], moments)
             for label in ("SE-C", "SE-CW")]
-    if "FE" in curves:
+    if fe and "FE" in curves:
         fe_fine = fe_curves(flexure, fine.fe_cells, loads, work, reuse=reuse,
                             progress=progress)
         rows.append(tables.refinement("FE", "x".join(map(str, resolution.fe_cells)),
@@ -90,7 +91,8 @@ def _refinements(flexure, resolution, curves, work, reuse, progress) -> list[tab
 
 def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
          docs: str | Path | None = DOCS, reuse: bool = True, reference: bool = True,
-         refine: bool = True, study: bool = True, flexure: Flexure | None = None,
+         refine: bool = True, refine_fe: bool = True, study: bool = True,
+         flexure: Flexure | None = None,
          progress: Callable[[str], None] | None = None) -> CaseResult:
     """Run the case.
 
@@ -102,6 +104,8 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
             the same loads; otherwise everything is computed again.
         reference: Run the full FE reference.
         refine: Run the mesh-refinement study.
+        refine_fe: Include the refined FE model in it (the 64 × 2 × 64 model needs about
+            6 GB or more; without it the page quotes the stored result of an earlier run).
         study: Run the ν = 0 / narrow-sheet study (:mod:`cases.flexure.anticlastic`; only
             with ``reference``, since it compares with FE).
         flexure: Physical data.
@@ -127,7 +131,7 @@ def main(resolution: Resolution = FULL, *, work: str | Path = "out/flexure",
     rows = []
     if refine:
         t0 = time.perf_counter()
-        rows = _refinements(flexure, resolution, curves, work, reuse, progress)
+        rows = _refinements(flexure, resolution, curves, work, reuse, progress, refine_fe)
         seconds["refinement"] = time.perf_counter() - t0
     outputs = []
     if docs is not None:
@@ -177,6 +181,8 @@ def cli(argv: list[str] | None = None) -> int:
                              "sweeps with the same loads (default: compute everything again)")
     parser.add_argument("--no-reference", action="store_true", help="skip the full FE model")
     parser.add_argument("--no-refine", action="store_true", help="skip the refinement study")
+    parser.add_argument("--no-refine-fe", action="store_true",
+                        help="refine the quarter only, not the FE model (memory)")
     parser.add_argument("--no-study", action="store_true",
                         help="skip the ν = 0 / narrow-sheet study of the SE-CW–FE gap "
                              "(also skipped with --no-reference)")
@@ -188,6 +194,7 @@ def cli(argv: list[str] | None = None) -> int:
     try:
         result = main(resolution, work=args.out, docs=docs, reuse=args.reuse,
                       reference=not args.no_reference, refine=not args.no_refine,
+                      refine_fe=not args.no_refine_fe,
                       study=not args.no_study, progress=say)
     except (ValueError, RuntimeError, OSError) as err:
         say(f"error: {err}")
