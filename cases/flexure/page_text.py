@@ -130,7 +130,7 @@ DISCUSSION = """## Discussion: ours against the paper
   - At ϕ = 0 the SE chain is the stiffer one in mode 1 ({zero_SE-CW_1}), because its rigid
     cuts suppress the anticlastic curvature already in the linear range. At large |ϕ| the
     solid overtakes it.
-  - Closing the gap at ν = 0.3 would need a superelement reduced about the deflected
+  - Closing the gap at ν = 0.3 would probably need a superelement reduced about the deflected
     state, or more deformable-interface modes.
 - The paper's figure cannot be read numerically from its text. So all comparisons are
   with our own FE reference, and whether the paper's SE-CW curves carry the same offset is
@@ -166,15 +166,15 @@ STUDY_RESULT = """- **ν = 0 closes the gap.** Over all four modes and all steps
   - Against the {study_nu0_fine_mesh} FE mesh at M = 0 and ±0.4 N m, SE-CW with ν = 0 is
     within {study_nu0_fine_max}.
   - So the superelement chain, the warping modes, the hinge chain and the moment
-    application are right. The gap at ν = 0.3 is the Poisson (anticlastic) effect, as
-    supposed. It is no longer a hypothesis.
+    application are not the cause. The gap at ν = 0.3 goes with the Poisson (anticlastic)
+    effect, as supposed: the hypothesis is supported by this test.
 - **The narrow sheet shrinks the torsion gap, but does not close it.** Mode 2:
   {study_narrow_2} at ϕ = {study_narrow_2_phi}; mode 4: {study_narrow_4} at
   {study_narrow_4_phi}.
   - β still reaches {study_narrow_beta}, past the transition at β ≈ 1, so this sheet too
     leaves the linear anticlastic regime at large ϕ.
-  - Its mode 1 differs most at ϕ = 0: {study_narrow_1} at {study_narrow_1_phi}. That is
-    the linear side of the same effect. The rigid cuts, every 10 mm, are as far apart as
+  - Its mode 1 differs most at ϕ = 0: {study_narrow_1} at {study_narrow_1_phi}. We read
+    this as the linear side of the same effect. The rigid cuts, every 10 mm, are as far apart as
     the sheet is high, so they suppress its free anticlastic curvature. The solid bends
     nearly as a beam (E I); the cut segments tend to E I/(1 − ν²), up to 1.048 in
     frequency. This mismatch is largest in the narrow sheet, whose solid is the most
