@@ -185,18 +185,30 @@ def moment_path(fe: MechanismFE, moments, n_modes: int = 6, w: np.ndarray | None
     return out
 
 
-def sag_at(fe: MechanismFE, phi_deg: float, w: np.ndarray | None = None,
-           solver: cont.Solver | None = None, substeps: int = 1) -> float:
+#: Largest angle step of the angle-controlled path to ϕ [deg].
+MAX_ANGLE_STEP = 1.5
+#: Absolute Newton bound on |Δwᵀ R| for the sag [J]: the sag is 3e-4 m against a soft
+#: out-of-plane stiffness of m ω₂² ≈ 670 N/m at node 7, so a state error of √(2 E/670) ≈ 5e-11 m.
+SAG_ATOL = 1e-18
+
+
+def sag_at(fe: MechanismFE, phi_deg: float, solver: cont.Solver | None = None,
+           max_step: float = MAX_ANGLE_STEP) -> float:
     """Table 3: z-displacement of node 7 due to gravity with θz of B5 held at ``phi_deg``.
 
-    Without gravity, θz is prescribed to ϕ (angle control from the equilibrium in ``w``,
-    default the unloaded state, in ``substeps`` steps; the moment is the reaction), then
-    gravity is added with θz held; the sag is the change of z7.  ``w`` is overwritten.
+    Without gravity, θz is prescribed from 0 to ϕ under angle control (steps of at most
+    ``max_step`` degrees; the moment is the reaction), then gravity is added with θz held;
+    the sag is the change of z7.  Newton is held to `SAG_ATOL` in absolute terms.
     """
     i = theta_z_index(fe)
-    w = np.zeros(fe.n) if w is None else w
+    w = np.zeros(fe.n)
     solver = solver or cont.Solver(fe)
-    cont.angle_step(solver, w, i, np.radians(phi_deg), BodyLoad(), substeps=substeps)
-    z0 = fe.z7(w)
-    cont.load_step(solver, w, GRAVITY_LOAD, 0.0, 1.0, fixed=[i])
+    atol, solver.atol = solver.atol, min(solver.atol, SAG_ATOL)
+    try:
+        substeps = max(1, int(np.ceil(abs(phi_deg) / max_step)))
+        cont.angle_step(solver, w, i, np.radians(phi_deg), BodyLoad(), substeps=substeps)
+        z0 = fe.z7(w)
+        cont.load_step(solver, w, GRAVITY_LOAD, 0.0, 1.0, fixed=[i])
+    finally:
+        solver.atol = atol
     return fe.z7(w) - z0

@@ -71,9 +71,9 @@ def _fe_reference(resolution: Resolution, work: Path, moments, progress):
     """FE states at 0 and ±``moments`` and the sag at the Table 3 angles (cached in work).
 
     Each branch starts from the unloaded state and steps through ``moments`` (ascending
-    |M|); the sag at ±30° continues from the last equilibrium of its branch under angle
-    control.  A branch's results are written to ``<cache>.partial.json`` as soon as it is
-    done, the cache itself at the end.
+    |M|); each sag is an angle-controlled path from the unloaded state
+    (`cases.mechanism.fullfe.sag_at`).  A branch's results are written to
+    ``<cache>.partial.json`` as soon as it is done, the cache itself at the end.
     """
     from cases.mechanism import fullfe
     from reduce.nonlinear.continuation import Solver
@@ -98,7 +98,7 @@ def _fe_reference(resolution: Resolution, work: Path, moments, progress):
                                     progress=progress)
         states += branch
         angle = sign * max(TABLE3_ANGLES)
-        sag[angle] = fullfe.sag_at(fe, angle, w, solver, substeps=2)
+        sag[angle] = fullfe.sag_at(fe, angle, solver)
         progress(f"FE: sag at ϕ = {angle:+g}°: {sag[angle]:.6e} m")
         partial.write_text(_dump(key, states, sag))
     states.sort(key=lambda s: s.moment)

@@ -58,17 +58,19 @@ class Solver:
 
     Args:
         assembly: The model.
-        tol: Convergence when |Δwᵀ R| ≤ ``tol`` times its first value in the solve (or
-            below 1e-24 J, round-off).
+        tol: Convergence when |Δwᵀ R| ≤ ``tol`` times its first value in the solve and
+            ≤ ``atol`` (or below 1e-24 J, round-off).
         max_iterations: Newton iterations before giving up.
         divergence: Give up early when |Δwᵀ R| exceeds this times its first value (a step
             that is too large; halving it is cheaper than iterating on).
+        atol: Absolute bound on |Δwᵀ R| [J].  The relative test alone is loose when the
+            first iterate is far off (a large first |Δwᵀ R|).
     """
 
     def __init__(self, assembly: Assembly, tol: float = 1e-11, max_iterations: int = 20,
-                 divergence: float = 1e6):
+                 divergence: float = 1e6, atol: float = np.inf):
         self.assembly, self.tol, self.max_iterations = assembly, tol, max_iterations
-        self.divergence = divergence
+        self.divergence, self.atol = divergence, atol
         self.ksp = direct_solver(MPI.COMM_SELF)
         self._b, self._x = self.assembly.create_vecs()
         self.factorizations = 0
@@ -118,7 +120,7 @@ class Solver:
             w += dw
             first = first or max(energy, 1e-300)
             logger.debug("newton %d: |R| = %.3e, energy %.3e", it, np.linalg.norm(r), energy)
-            if energy <= self.tol * first or energy < 1e-24:
+            if (energy <= self.tol * first and energy <= self.atol) or energy < 1e-24:
                 # the factor is K at the last iterate but one, converged quadratically
                 self._equilibrium_factor = tuple(fixed.tolist())
                 return Step(it, energy, _now() - t0)
@@ -210,21 +212,23 @@ def angle_step(solver: Solver, w: np.ndarray, index: int, target: float, load: B
                *, substeps: int = 1) -> list[Step]:
     """Prescribe w[index] = ``target`` in ``substeps`` equal steps, with ``load`` held.
 
-    Each step predicts with the unconstrained tangent (module docstring) and then solves with
-    w[index] fixed.  The reaction is `reaction`.
+    Each step predicts with the unconstrained tangent (module docstring), from the second
+    step on with the quadratic term through the previous state (`predictor`), and then
+    solves with w[index] fixed.  The reaction is `reaction`.
     """
-    steps = []
+    steps, back = [], None
     start = w[index]
+    e = np.zeros(w.size)
+    e[index] = 1.0
     for k in range(1, substeps + 1):
         value = start + k * (target - start) / substeps
         _, kmat = solver.assembly.residual_tangent(w, load)
         solver.factorize(kmat)
-        e = np.zeros(w.size)
-        e[index] = 1.0
         v = solver.solve(e)
-        trial = w + (value - w[index]) * v / v[index]
+        trial = predictor(w, v / v[index], value - w[index], back)
         trial[index] = value
         steps.append(solver.newton(trial, load, [index]))
+        back = (w[index] - value, w.copy())
         w[:] = trial
     return steps
 

@@ -7,7 +7,8 @@ Physics checked (independent references in brackets):
   no reduction];
 - the gravity sag of node 7 at ϕ = 0 equals the FE one [the same FE model];
 - the sag at ϕ = +30° differs from the one at −30° by far more than the solver tolerance
-  [the asymmetric layout of Sect. 5.3: the mirror image ϕ → −ϕ is not a symmetry];
+  [the asymmetric layout of Sect. 5.3: the mirror image ϕ → −ϕ is not a symmetry], and the
+  FE model (angle control) puts the larger sag on the same side;
 - the dominant frequency of an FFT of a pure sine is the sine's [analytic].
 """
 
@@ -73,6 +74,25 @@ def test_sag_is_asymmetric_in_phi(superelements):
     """Newton converges to ~1e-10 relative, so 0.1 % is a resolved, physical difference."""
     plus, minus = gravity_sag(superelements, 30.0), gravity_sag(superelements, -30.0)
     assert abs(plus - minus) > 1e-3 * abs(plus)
+
+
+@pytest.mark.petsc
+@pytest.mark.slow
+def test_fe_sag_at_thirty_degrees_is_larger_on_the_side_the_se_model_has_it(superelements, fe):
+    """Both models put the larger sag at +30° (full meshes: SE +2.0 %, FE +1.6 %).
+
+    The FE path is angle control from the unloaded state (θz of B5 prescribed in three steps,
+    the moment a reaction), as in the full run (there in 1.5° steps).  The coarse FE sheets
+    are too stiff in plane (docs/cases/mechanism.md), so only the sign is compared; 0.1 % is
+    far above the Newton tolerance.  Slow (35–50 s): a 15° angle step from the unloaded state
+    does not converge, so the path needs three 10° steps per side.
+    """
+    from cases.mechanism.fullfe import sag_at
+
+    fe_plus, fe_minus = (sag_at(fe, a, max_step=10.0) for a in (30.0, -30.0))
+    se_plus, se_minus = gravity_sag(superelements, 30.0), gravity_sag(superelements, -30.0)
+    assert fe_plus < fe_minus < 0.0 and se_plus < se_minus < 0.0
+    assert fe_minus - fe_plus > 1e-3 * abs(fe_plus)
 
 
 def test_dominant_frequency_of_a_sine():
