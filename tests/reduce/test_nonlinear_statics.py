@@ -57,7 +57,10 @@ def test_large_rigid_rotation_gives_zero_internal_force(material):
         w_s.array[:6] = [1e-4, 0, 0, 0, 0, 0]
     scale = model.residual(w_s, Load()).norm()
     assert res.norm() < 1e-10 * scale
-    assert abs(model.energy(_rigid_w(model, q), Load())) < 1e-12 * model.energy(w_s, Load())
+    # Π of a rigid motion is round-off: the energy densities (e.g. Neo-Hooke's
+    # μ/2 (tr C − 3) − μ ln J) cancel O(μ) terms to ~1e-16 μ, i.e. ~1e-10 of the 1e-3
+    # stretch's E ε²/2; a non-objective strain would give O(1) strains here, 1e6 × more.
+    assert abs(model.energy(_rigid_w(model, q), Load())) < 1e-9 * model.energy(w_s, Load())
 
 
 def test_tangent_is_the_derivative_of_the_residual():
