@@ -7,6 +7,8 @@ frequency of the oscillation of node 7, (c) the gravity sag of node 7 at ϕ = 0,
 (Table 3).  The full nonlinear FE model of the whole mechanism (`cases.mechanism.fullfe`)
 gives the reference at the same load levels and the sag at ϕ = 0 and ±30°.  Writes CSV and PNG to
 the output folder; meshes and superelement files go to the work folder.
+``--refinement-check`` runs only the mesh refinement check of the superelement model
+(`cases.mechanism.refinement`, issue #7) and writes ``refinement.csv``.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cases.mechanism import analyses, plots, report
+from cases.mechanism import analyses, plots, refinement, report
 from cases.mechanism.parameters import COARSE, FULL, TABLE3_ANGLES, Resolution
 from cases.mechanism.superelements import component_mesh, superelements
 
@@ -197,6 +199,16 @@ def _write(out: Path, sweep, states, responses, sag_se, sag_fe, summary) -> dict
     return files
 
 
+def _refinement_check(resolution: Resolution, out: Path, work: Path, progress) -> int:
+    """``--refinement-check``: `cases.mechanism.refinement` on ``resolution``."""
+    check = refinement.refinement_check(resolution, work, progress=progress)
+    path = refinement.write_csv(check, Path(out) / "refinement.csv")
+    sys.stdout.write("largest change of each frequency under one refinement "
+                     f"(M = {', '.join(f'{m:+g}' for m in check.moment)} N m):\n")
+    sys.stdout.write("\n".join(refinement.summary_lines(check)) + f"\nrefinement: {path}\n")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m cases mechanism",
@@ -212,6 +224,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-fe", action="store_true", help="skip the FE reference")
     parser.add_argument("--fe-only", action="store_true",
                         help="only the FE reference (cached in the work folder for a later run)")
+    parser.add_argument("--refinement-check", action="store_true",
+                        help="only the mesh refinement check of the SE model at M = 0, ±0.3, "
+                             "±0.6 N m (writes refinement.csv to the output folder)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
 
@@ -230,6 +245,8 @@ def cli(argv: Sequence[str] | None = None) -> int:
     if args.fe_only:
         fe_only(resolution, work, progress=progress)
         return 0
+    if args.refinement_check:
+        return _refinement_check(resolution, out, work, progress)
     result = main(resolution, out=out, work=work, fe=not args.no_fe, progress=progress)
     s = result.sweep
     sys.stdout.write(f"Sect. 5.3 mechanism: {s.n_dof} DOFs, ϕ = {s.phi[0]:+.2f}° … "
