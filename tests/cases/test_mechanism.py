@@ -9,7 +9,11 @@ Physics checked (independent references in brackets):
 - the sag at ϕ = +30° differs from the one at −30° by far more than the solver tolerance
   [the asymmetric layout of Sect. 5.3: the mirror image ϕ → −ϕ is not a symmetry], and the
   FE model (angle control) puts the larger sag on the same side;
-- the dominant frequency of an FFT of a pure sine is the sine's [analytic].
+- the dominant frequency of an FFT of a pure sine is the sine's [analytic];
+- halving the quarter's bricks lowers every frequency of the SE model [the refined Q2
+  space contains the coarse one, so the condensed stiffness falls], and the refinement
+  check reports the largest change per mode with its sign and load level [a hand-made
+  case].
 """
 
 import numpy as np
@@ -99,3 +103,34 @@ def test_dominant_frequency_of_a_sine():
     t = np.sort(np.random.default_rng(1).uniform(0.0, 0.3, 3000))
     z = 1e-4 * np.sin(2 * np.pi * 41.3 * t) + 3e-4 * t
     assert dominant_frequency(t, z, 0.0) == pytest.approx(41.3, rel=5e-3)
+
+
+@pytest.mark.petsc
+def test_quarter_refinement_lowers_every_frequency(tmp_path):
+    """The coarse 5 mm quarter halved to 2.5 mm (``cases.mechanism.refinement``).
+
+    The 2.5 mm Q2 space contains the 5 mm one, so the statically condensed stiffness of the
+    refined quarter is lower (the minimum of the strain energy over a larger space).  The
+    reduced mass changes as well, so a fall of every frequency is expected rather than
+    guaranteed; it holds here at every M, as on the full meshes.  A change of exactly 0
+    would mean that the cache handed back the 5 mm file.  Bound 4 %: on these meshes the
+    largest change is 3.5 % (f6 at +0.6 N m); on the full meshes (1 -> 0.5 mm) 0.37 %.
+    """
+    from cases.mechanism.refinement import refinement_check
+
+    check = refinement_check(COARSE, tmp_path, {"q": {"quarter_size": COARSE.quarter_size / 2}})
+    change = check.change("q")
+    assert change.shape == (5, 6)
+    assert np.all(change < -1e-6)
+    assert np.all(change > -4e-2)
+
+
+def test_worst_change_keeps_sign_and_load_level():
+    from cases.mechanism.analyses import Sweep
+    from cases.mechanism.refinement import Check
+
+    m = np.array([-0.6, 0.0, 0.6])
+    base = np.ones((3, 2))
+    fine = base * np.array([[0.99, 1.0], [1.0, 1.002], [0.995, 0.997]])
+    check = Check(m, {"base": Sweep(m, m, base, 60), "fine": Sweep(m, m, fine, 60)}, {})
+    assert check.worst("fine") == [(pytest.approx(-0.01), -0.6), (pytest.approx(-0.003), 0.6)]
