@@ -131,15 +131,15 @@ class _Krylov:
 
     T Q = Q H + Q_next B E_lastᵀ: the residual of a Ritz pair (μ, Q y) of H is
     ‖B y_last‖, the relative one ‖B y_last‖ / μ (the shift-and-invert criterion).
-    Q is kept as a list of blocks (no copying as the basis grows) and M Q is not kept
-    (M W is recomputed after each Gram–Schmidt pass instead), so the memory is one
-    vector per basis vector; a step costs one block solve and three products with M.
+    Q and M Q are kept as lists of blocks (no copying as the basis grows; two vectors
+    per basis vector, about 0.5 GB for 60 vectors at 1M DOFs), so a step costs one
+    block solve, one product with M and dense algebra.
     """
 
     def __init__(self, pencil: _Pencil, start: np.ndarray):
         self.pencil = pencil
-        Q0, self.M_current, _ = _orthonormalize(pencil, start, pencil.M_times(start))
-        self.Q = [Q0]
+        Q0, MQ0, _ = _orthonormalize(pencil, start, pencil.M_times(start))
+        self.Q, self.MQ = [Q0], [MQ0]
         self.H = np.zeros((Q0.shape[1],) * 2)
         self.current = slice(0, Q0.shape[1])
         self.B = np.zeros((0, Q0.shape[1]))
@@ -150,10 +150,11 @@ class _Krylov:
         """Number of basis vectors."""
         return sum(q.shape[1] for q in self.Q)
 
-    def combine(self, Y: np.ndarray) -> np.ndarray:
-        """Q Y."""
-        out, start = np.zeros((self.Q[0].shape[0], Y.shape[1])), 0
-        for q in self.Q:
+    def combine(self, Y: np.ndarray, blocks: list[np.ndarray] | None = None) -> np.ndarray:
+        """Q Y (or the same combination of ``blocks``, e.g. M Q)."""
+        blocks = self.Q if blocks is None else blocks
+        out, start = np.zeros((blocks[0].shape[0], Y.shape[1])), 0
+        for q in blocks:
             out += q @ Y[start: start + q.shape[1]]
             start += q.shape[1]
         return out
@@ -164,19 +165,18 @@ class _Krylov:
         if self.next.shape[1]:
             m = self.size
             self.Q.append(self.next)
-            self.M_current = self.M_next
+            self.MQ.append(self.M_next)
             H = np.zeros((self.size,) * 2)
             H[:m, :m] = self.H
             H[m:, self.current] = self.B
             self.H, self.current = H, slice(m, self.size)
-        W = pencil.solve(self.M_current)
+        W = pencil.solve(self.MQ[-1])
         MW = pencil.M_times(W)
         length2 = float(np.trace(pencil.gram(W, MW)))
         C = np.zeros((self.size, W.shape[1]))
         for _ in range(2):  # block classical Gram–Schmidt, twice
             D = np.vstack([pencil.gram(q, MW) for q in self.Q])
-            W, C = W - self.combine(D), C + D
-            MW = pencil.M_times(W)
+            W, MW, C = W - self.combine(D), MW - self.combine(D, self.MQ), C + D
         self.H[:, self.current] = C
         self.next, self.M_next, self.B = _orthonormalize(pencil, W, MW, length2)
 
