@@ -49,12 +49,18 @@ def figure10_error(curves: list[Curves], reference: Curves, path: Path) -> Path:
                 continue
             err = 100.0 * (c.frequencies[:, k] / reference.frequencies[:, k] - 1.0)
             ax.plot(np.degrees(reference.phi), err, **_STYLE.get(c.label, {}), label=c.label)
-        ax.axhspan(-2.0, 2.0, color="tab:green", alpha=0.08)
-        ax.set_title(f"mode {k + 1}")
-        ax.set_ylabel("f / f_FE − 1 [%]")
         ax.set_yscale("symlog", linthresh=2.0)
         ticks = [t for t in (-100, -50, -20, -10, -5, -2, 0, 2, 5, 10, 20, 50, 100, 200)]
         ax.set_yticks(ticks, [f"{t:g}" for t in ticks])
+    return _finish_difference_panels(fig, axes, "f / f_FE − 1 [%]", path)
+
+
+def _finish_difference_panels(fig, axes, ylabel: str, path: Path) -> Path:
+    """The ±2 % band, titles, labels and legends of a 2 × 2 difference figure; save it."""
+    for k, ax in enumerate(axes.flat):
+        ax.axhspan(-2.0, 2.0, color="tab:green", alpha=0.08)
+        ax.set_title(f"mode {k + 1}")
+        ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     for ax in axes[1]:
@@ -162,13 +168,4 @@ def figure_study(results, path: Path) -> Path:
         for r, style in zip(results, styles, strict=False):
             ax.plot(np.degrees(r.fe.phi), 100.0 * r.relative[:, k], ms=4, **style,
                     label=f"{r.variant.description} (FE {'×'.join(map(str, r.fe_mesh))})")
-        ax.axhspan(-2.0, 2.0, color="tab:green", alpha=0.08)
-        ax.set_title(f"mode {k + 1}")
-        ax.set_ylabel("f_SE-CW / f_FE − 1 [%]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-    for ax in axes[1]:
-        ax.set_xlabel("deflection angle ϕ of the FE model [°]")
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return _finish_difference_panels(fig, axes, "f_SE-CW / f_FE − 1 [%]", path)
