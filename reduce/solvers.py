@@ -134,15 +134,26 @@ def solve_eps(eps: SLEPc.EPS, nev: int, tol: float) -> tuple[np.ndarray, list[PE
         lam = eps.getEigenpair(i, vr).real
         pairs.append((lam, i, vr))
     pairs.sort(key=lambda p: p[0])
-    for lam, i, _ in pairs[:nev]:
-        err = eps.computeError(i, SLEPc.EPS.ErrorType.RELATIVE)
-        if not err <= max(tol, 1e-8) * 100:
+    lam = np.array([p[0] for p in pairs[:nev]])
+    check_eigenpairs(lam, [eps.computeError(i, SLEPc.EPS.ErrorType.RELATIVE)
+                           for _, i, _ in pairs[:nev]], tol)
+    return lam, [p[2] for p in pairs[:nev]]
+
+
+def check_eigenpairs(eigenvalues, errors, tol: float) -> None:
+    """Every pair's relative error ≤ 100 max(tol, 1e-8) and every λ > 0, in ascending order.
+
+    Raises:
+        ConvergenceError: naming the first pair that fails.
+    """
+    bound = 100 * max(tol, 1e-8)
+    for lam, err in zip(eigenvalues, errors, strict=True):
+        if not err <= bound:
             raise ConvergenceError(f"normal mode with λ = {lam:.6e}: relative error {err:.2e} "
-                                   f"exceeds {100 * max(tol, 1e-8):.1e}")
+                                   f"exceeds {bound:.1e}")
         if lam <= 0:
             raise ConvergenceError(f"non-positive eigenvalue λ = {lam:.3e} of the clamped "
                                    "component: the interfaces do not fix the rigid motions")
-    return np.array([p[0] for p in pairs[:nev]]), [p[2] for p in pairs[:nev]]
 
 
 def factorization_count() -> int:

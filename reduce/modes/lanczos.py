@@ -198,9 +198,12 @@ def block_lanczos(problem: Problem, ksp: PETSc.KSP, nev: int, *, tol: float = 1e
                   max_restarts: int = 30) -> LanczosResult:
     """The ``nev`` smallest eigenpairs of K_ii φ = λ M_ii φ (clamped component).
 
+    The caller checks the returned errors and the sign of λ
+    (:func:`reduce.solvers.check_eigenpairs`).
+
     Raises:
-        ConvergenceError: not converged after ``max_restarts`` restarts, or no
-            positive eigenvalues (the interfaces do not fix the rigid motions).
+        ConvergenceError: not converged after ``max_restarts`` restarts, or fewer
+            free directions than ``nev``.
     """
     if nev < 1:
         raise ValueError(f"nev must be positive, got {nev}")
@@ -238,9 +241,6 @@ def _result(pencil: _Pencil, X: np.ndarray, restarts: int) -> LanczosResult:
     KX = linalg.apply(pencil.K, X)
     lam, Y = scipy.linalg.eigh(_sym(pencil.gram(X, KX)), _sym(pencil.gram(X, MX)))
     X = X @ Y
-    if lam[0] <= 0:
-        raise ConvergenceError(f"non-positive eigenvalue λ = {lam[0]:.3e} of the clamped "
-                               "component: the interfaces do not fix the rigid motions")
     return LanczosResult(eigenvalues=lam, vectors=X, errors=_true_errors(pencil, lam, X),
                          block_solves=pencil.block_solves, columns_solved=pencil.columns,
                          restarts=restarts)

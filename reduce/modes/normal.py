@@ -19,7 +19,6 @@ from petsc4py import PETSc
 import numpy as np
 
 from reduce import linalg, solvers
-from reduce.errors import ConvergenceError
 from reduce.modes.lanczos import block_lanczos
 from reduce.problem import Problem
 from reduce.spec import EIGEN_METHODS
@@ -53,11 +52,7 @@ def normal_modes(problem: Problem, ksp: PETSc.KSP, n: int, *, tol: float = 1e-10
 
 def _block_lanczos(problem: Problem, ksp: PETSc.KSP, n: int, tol: float):
     r = block_lanczos(problem, ksp, n, tol=tol)
-    bound = 100 * max(tol, 1e-8)
-    worst = int(np.argmax(r.errors))
-    if not r.errors[worst] <= bound:
-        raise ConvergenceError(f"normal mode with λ = {r.eigenvalues[worst]:.6e}: relative "
-                               f"error {r.errors[worst]:.2e} exceeds {bound:.1e}")
+    solvers.check_eigenpairs(r.eigenvalues, r.errors, tol)
     return r.eigenvalues, r.vectors
 
 
