@@ -7,7 +7,8 @@ boundary coordinates zero.  All 12 right-hand sides are solved as one block with
 the clamped factorisation (MatMatSolve).
 
 :func:`solve_dirichlet` is the reusable step: "these displacements on the interface
-DOFs (zero = clamped), K u = 0 elsewhere".
+DOFs (zero = clamped), K u = 0 elsewhere".  :class:`InterfaceRows` holds K's interface rows for
+callers that lift interface fields many times (the warping CG).
 """
 
 from __future__ import annotations
@@ -34,7 +35,53 @@ def rigid_interface_values(problem: Problem, side: str) -> np.ndarray:
     return G
 
 
-def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray) -> np.ndarray:
+class InterfaceRows:
+    """K restricted to the interface rows c of both sides: K_c = K[c, :].
+
+    The warping CG needs K only next to the interfaces: the Dirichlet lift K_(·c) g of
+    a field g on c (= K_cᵀ g, K symmetric) and the interface rows (K X)_c of a
+    response.  K_c has the few rows of c, so both products cost a small fraction of a
+    full K X, and using K_cᵀ for the lift makes the Schur product symmetric to
+    round-off.
+    """
+
+    def __init__(self, problem: Problem):
+        K = problem.K
+        start, end = K.getOwnershipRange()
+        self.rows = np.sort(problem.clamped_dofs)
+        comm = K.getComm()
+        is_rows = PETSc.IS().createGeneral((start + self.rows).astype(PETSc.IntType), comm=comm)
+        is_cols = PETSc.IS().createStride(end - start, start, 1, comm=comm)
+        self.Kc = K.createSubMatrix(is_rows, is_cols)
+        is_rows.destroy()
+        is_cols.destroy()
+
+    def product_rows(self, X: np.ndarray) -> np.ndarray:
+        """(K X) on the interface rows, other rows zero (n_owned, k)."""
+        out = np.zeros_like(X)
+        D = linalg.dense(self.Kc, X, like_columns=True)
+        KD = self.Kc.matMult(D)
+        out[self.rows] = linalg.to_block(KD)
+        D.destroy()
+        KD.destroy()
+        return out
+
+    def lift(self, G: np.ndarray) -> np.ndarray:
+        """K G for a block G that vanishes off the interface rows (n_owned, k)."""
+        D = linalg.dense(self.Kc, G[self.rows])
+        KD = self.Kc.transposeMatMult(D)
+        out = linalg.to_block(KD)
+        D.destroy()
+        KD.destroy()
+        return out
+
+    def destroy(self) -> None:
+        """Free K_c."""
+        self.Kc.destroy()
+
+
+def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray,
+                    rows: InterfaceRows | None = None) -> np.ndarray:
     """Static responses to prescribed interface displacements (one block solve).
 
     Args:
@@ -42,6 +89,8 @@ def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray) -> np.
         ksp: the factorisation of ``problem.K_clamped``.
         values: block (n_owned, k) of prescribed displacements; only its rows on the
             interface DOFs of both sides are used (zeros there = clamped).
+        rows: K's interface rows, for a lift K_cᵀ g instead of a full K g (callers
+            that solve many times build it once).
 
     Returns:
         Block (n_owned, k): K u = 0 on the free DOFs, u = values on the interfaces.
@@ -49,7 +98,7 @@ def solve_dirichlet(problem: Problem, ksp: PETSc.KSP, values: np.ndarray) -> np.
     fixed = problem.clamped_dofs
     G = np.zeros_like(values)
     G[fixed] = values[fixed]
-    B = -linalg.apply(problem.K, G)
+    B = -(linalg.apply(problem.K, G) if rows is None else rows.lift(G))
     B[fixed] = G[fixed]
     return solvers.solve_block(ksp, problem.K, B)
 

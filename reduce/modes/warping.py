@@ -36,8 +36,8 @@ import numpy as np
 import scipy.linalg
 
 from dynamics.superelement_file import InterfaceTrace, trace_fingerprint
-from reduce import linalg, solvers
 from reduce.errors import ConvergenceError
+from reduce.modes.constraint import InterfaceRows, solve_dirichlet
 from reduce.problem import Problem
 
 #: Columns of V holding the rotations φ^p and φ^q (Eq. 3).
@@ -106,67 +106,19 @@ class _NormalField:
         return Q[:, :rank]
 
 
-class _InterfaceRows:
-    """K restricted to the interface rows c of both sides: K_c = K[c, :].
-
-    The CG needs K only next to the interfaces: the Dirichlet lift K_(·c) g of a field g
-    on c (= K_cᵀ g, K symmetric) and the interface rows (K X)_c of a response.  K_c
-    has the few rows of c, so both products cost a small fraction of a full K X, and
-    using K_cᵀ for the lift makes the Schur product symmetric to round-off.
-    """
-
-    def __init__(self, problem: Problem):
-        K = problem.K
-        start, end = K.getOwnershipRange()
-        self.rows = np.sort(problem.clamped_dofs)
-        comm = K.getComm()
-        is_rows = PETSc.IS().createGeneral((start + self.rows).astype(PETSc.IntType), comm=comm)
-        is_cols = PETSc.IS().createStride(end - start, start, 1, comm=comm)
-        self.Kc = K.createSubMatrix(is_rows, is_cols)
-        is_rows.destroy()
-        is_cols.destroy()
-        self.n_owned = problem.n_owned
-
-    def product_rows(self, X: np.ndarray) -> np.ndarray:
-        """(K X) on the interface rows, other rows zero (n_owned, k)."""
-        out = np.zeros_like(X)
-        D = linalg.dense(self.Kc, X, like_columns=True)
-        KD = self.Kc.matMult(D)
-        out[self.rows] = linalg.to_block(KD)
-        D.destroy()
-        KD.destroy()
-        return out
-
-    def lift(self, G: np.ndarray) -> np.ndarray:
-        """K G for a block G that vanishes off the interface rows (n_owned, k)."""
-        D = linalg.dense(self.Kc, G[self.rows])
-        KD = self.Kc.transposeMatMult(D)
-        out = linalg.to_block(KD)
-        D.destroy()
-        KD.destroy()
-        return out
-
-    def destroy(self) -> None:
-        """Free K_c."""
-        self.Kc.destroy()
-
-
 class _Extension:
     """Harmonic extensions E A and Schur products S_N A for several sides, blocked."""
 
     def __init__(self, problem: Problem, ksp: PETSc.KSP, fields: list[_NormalField]):
         self.problem, self.ksp, self.fields = problem, ksp, fields
-        self.rows = _InterfaceRows(problem)
+        self.rows = InterfaceRows(problem)
         self.solves = 0
 
     def extend(self, amplitudes: list[np.ndarray]) -> np.ndarray:
         """[E_1 A_1, E_2 A_2, ...] as one block (one block solve)."""
         G = np.hstack([f.scatter(A) for f, A in zip(self.fields, amplitudes, strict=True)])
         self.solves += G.shape[1]
-        B = -self.rows.lift(G)
-        fixed = self.rows.rows
-        B[fixed] = G[fixed]
-        return solvers.solve_block(self.ksp, self.problem.K, B)
+        return solve_dirichlet(self.problem, self.ksp, G, self.rows)
 
     def schur(self, amplitudes: list[np.ndarray]) -> list[np.ndarray]:
         """[S_N1 A_1, S_N2 A_2, ...] with S_N A = Nᵀ (K E A)_c."""
