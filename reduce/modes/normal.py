@@ -37,7 +37,7 @@ def normal_modes(problem: Problem, ksp: PETSc.KSP, n: int, *, tol: float = 1e-10
                  method: str = "block-lanczos") -> NormalModes:
     """The ``n`` lowest fixed-interface normal modes (block (n_owned, n)).
 
-    ``method``: "block-lanczos" (:mod:`reduce.modes.lanczos`, n right-hand sides per
+    ``method``: "block-lanczos" (:mod:`reduce.modes.lanczos`, n + 2 right-hand sides per
     pass over the factor) or "krylov-schur" (SLEPc, one per pass).
     """
     if method == "block-lanczos":
