@@ -6,6 +6,8 @@ imported by `meshes`, `reduce`, `dynamics` and `cases` alike (never the other wa
 * :mod:`superelement.file` -- the versioned HDF5 superelement file (``docs/superelement-file.md``):
   :class:`~superelement.file.SuperelementData`, :func:`~superelement.file.read`,
   :func:`~superelement.file.write`, interface traces and their fingerprints;
+* :mod:`superelement.higher_order` -- its optional cubic and quartic strain-energy terms
+  (schema 1.1): :class:`~superelement.higher_order.HigherOrderTerms`;
 * :mod:`superelement.errors` -- the exception tree (input errors exit 2, numerical
   failures exit 3);
 * :mod:`superelement.command` -- the error policy every command-line tool runs under;

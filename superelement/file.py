@@ -15,6 +15,9 @@ Coordinates and their order (paper Eqs. 3, 6c, 15):
 
 Matrices: S̄ (Eq. 8, order (μ̄_e, η̄)), M̄ (Eq. 11, order (μ̄, η̄)) and S (Eq. 20,
 order (ε, η̄)) with A = diag(1, 1/l0, −1/l0, 1/l0, −1/l0, 1/l0) (Eq. 18b).
+
+Optional (schema 1.1): the cubic and quartic terms of a strain energy that is not
+quadratic, :class:`~superelement.higher_order.HigherOrderTerms` (group /higher_order).
 """
 
 from __future__ import annotations
@@ -23,19 +26,21 @@ import hashlib
 import json
 import os
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from superelement import higher_order as ho
 from superelement.atomic import atomic_path
 from superelement.errors import SchemaVersionError, SuperelementFileError
+from superelement.higher_order import HigherOrderTerms
 
 #: Schema version written by this code, "MAJOR.MINOR".  A reader accepts any file of
 #: the same MAJOR (a newer MINOR only adds optional items, which are ignored with a
 #: warning) and refuses any other MAJOR.
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"
 FORMAT_NAME = "superelement"
 
 #: Names of the 12 boundary coordinates μ̄ (Eq. 3), in order.
@@ -123,6 +128,8 @@ class SuperelementData:
             "normal" coordinates, in order.
         provenance: JSON-serialisable dict (mesh, materials, software, spec, ...).
         timings: stage name -> wall time [s].
+        higher_order: the cubic and quartic terms of the strain energy (schema 1.1),
+            or None: the energy is ½ eᵀ S e (Eqs. 16, 19).
     """
 
     l0: float
@@ -137,6 +144,7 @@ class SuperelementData:
     normal_frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     provenance: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
+    higher_order: HigherOrderTerms | None = None
 
     def __post_init__(self):
         _validate(self)
@@ -208,6 +216,11 @@ def _validate(d: SuperelementData, path=None) -> None:  # noqa: C901 - a flat li
         if tr.points.shape != tr.displacements.shape or tr.points.ndim != 2 or \
                 tr.points.shape[1] != 3:
             _fail(f"trace of {name!r} has inconsistent shapes", path)
+    if d.higher_order is not None:
+        try:
+            d.higher_order.check_size(6 + m)
+        except SuperelementFileError as exc:
+            _fail(str(exc), path)
 
 
 # --------------------------------------------------------------------------- writing
@@ -263,6 +276,18 @@ def _write_groups(f: h5py.File, d: SuperelementData) -> None:
     g = f.create_group("provenance")
     g.attrs["json"] = json.dumps(d.provenance, sort_keys=True, default=str)
     g.attrs["timings_json"] = json.dumps(d.timings, sort_keys=True)
+    ho.write_group(f, d.higher_order)
+
+
+def with_higher_order(path: str | os.PathLike, terms: HigherOrderTerms | None,
+                      out: str | os.PathLike | None = None) -> Path:
+    """Add (or replace, or with None remove) the higher-order terms of a superelement file.
+
+    Reads ``path`` (validated), sets its :class:`HigherOrderTerms` and writes the result
+    atomically to ``out`` (default: ``path`` itself).  Returns the path written.
+    """
+    data = read(path)
+    return write(path if out is None else out, replace(data, higher_order=terms))
 
 
 # --------------------------------------------------------------------------- reading
@@ -402,6 +427,7 @@ def _read_groups(f: h5py.File) -> SuperelementData:
         normal_frequencies_hz=_array(f, "normal_modes/frequencies_hz"),
         provenance=_json_attr(f["provenance"], "json", "/provenance"),
         timings=_json_attr(f["provenance"], "timings_json", "/provenance"),
+        higher_order=ho.read_group(f),
     )
     s_file = _array(f, "matrices/S")
     if s_file.shape != data.S.shape or not np.allclose(

@@ -77,6 +77,16 @@ def _beam_superelement(path: Path) -> None:
     write(path, data)
 
 
+def _beam_superelement_higher_order(path: Path) -> None:
+    """The bar of :func:`_beam_superelement` with a cubic and quartic term in ε1 (schema 1.1)."""
+    from superelement.file import with_higher_order
+    from superelement.higher_order import HigherOrderTerms
+
+    _beam_superelement(path)
+    with_higher_order(path, HigherOrderTerms(np.array([0]), np.full((1, 1, 1), -1e12),
+                                             np.full((1, 1, 1, 1), 1e15), "test", [1e-4]))
+
+
 def _box_mesh(path: Path) -> None:
     """A valid tetrahedral bar (groups solid, p, q) from meshes.block."""
     from meshes.block import build
@@ -84,7 +94,8 @@ def _box_mesh(path: Path) -> None:
     build(path, l=0.1, h=0.02, t=0.02, element_size=0.02)
 
 
-FIXTURES = {"se.h5": _beam_superelement, "box.msh": _box_mesh}
+FIXTURES = {"se.h5": _beam_superelement, "se_higher_order.h5": _beam_superelement_higher_order,
+            "box.msh": _box_mesh}
 
 
 @pytest.fixture(scope="session")

@@ -84,6 +84,10 @@ class Superelement(CorotationalMassElement):
     def __init__(self, nodes, data: SuperelementData, r_p, r_q, y_axis=None,
                  name: str | None = None):
         self.name = name or f"superelement {tuple(nodes)}"
+        if data.higher_order is not None:
+            raise ModelError(f"{self.name}: the file has a higher-order strain energy "
+                             "(/higher_order, schema 1.1), which this dynamics does not "
+                             "evaluate yet")
         R0 = place_frame(data, r_p, r_q, y_axis, self.name)
         super().__init__(nodes, data.l0, R0, second_order=False, n_eta=data.n_eta)
         self.data = data
