@@ -29,16 +29,19 @@ Non-convergence of Newton quarters the step.
 
 Newton iterations are *modified*: the parts of the iteration matrix (M, the analytic
 tangent K, C, and the small difference-quotient parts −∂f/∂q, ∂h/∂q̇) are evaluated
-at some state and kept; the matrix for the current h is recombined from them and
-LU-factorized only when h changes.  The parts are evaluated again when an iteration
-contracts slowly (increment > ``RATE_REFRESH`` × the previous one), after a step that
-needed more than ``ITER_REFRESH`` iterations, and before a failed step is retried;
-the difference-quotient parts only every ``FULL_REFRESH`` evaluations or on a retry.
-The iteration matrix only affects the convergence rate: the residual, the
-constraints and the convergence test are exact, so the solution is that of full
-Newton to the Newton tolerance.  The test uses the distance to the solution estimated
-from the contraction rate θ, θ/(1 − θ)·‖Δq‖ (Hairer & Wanner), which saves the last
-iteration of a fast-contracting sequence.
+at the predicted state of every attempted step, together with the first residual (one
+strain evaluation for both), and kept for the remaining iterations of the step; the
+matrix for the current h is recombined from them and LU-factorized.  A matrix kept
+from an earlier step contracted by only θ ≈ 0.1 per iteration on the Sect. 5.3
+mechanism (4–6 iterations to the Newton tolerance), a fresh one by θ ≈ 1e-3 (2–3).
+The parts are evaluated again when an iteration contracts slowly (increment >
+``RATE_REFRESH`` × the previous one); the difference-quotient parts only every
+``FULL_REFRESH`` evaluations or when a failed step is retried.  The iteration matrix
+only affects the convergence rate: the residual, the constraints and the convergence
+test are exact, so the solution is that of full Newton to the Newton tolerance.  The
+test uses the distance to the solution estimated from the contraction rate θ,
+θ/(1 − θ)·‖Δq‖ (Hairer & Wanner), which saves the last iteration of a
+fast-contracting sequence.
 
 Every result carries the energy and momenta along the history and their drifts,
 with whether the model conserves them (:mod:`dynamics.analyses.invariants`).
@@ -73,8 +76,6 @@ logger = logging.getLogger(__name__)
 #: A Newton increment larger than this fraction of the previous one means slow
 #: contraction: the iteration matrix is evaluated again at the current iterate.
 RATE_REFRESH = 0.2
-#: A step that needed more Newton iterations than this refreshes M, K, C for the next.
-ITER_REFRESH = 6
 #: Cheap refreshes (M, K, C) between full ones (also −∂f/∂q and ∂h/∂q̇).
 FULL_REFRESH = 25
 #: Largest factor by which an accepted step may grow the next one.
@@ -215,8 +216,6 @@ class _Integrator:
                          "n_fd_tangent": 0, "n_jacobian": 0}
         self._parts = None   # (M, G, K, −∂f/∂q, C) on the free coordinates, at some state
         self._lu = None      # (h, KKTFactor) of the iteration matrix built from them
-        self._fresh = False  # whether the current attempt uses a matrix of this step
-        self._stale = False  # the last step needed many iterations: refresh before the next
         self._since_full = 0  # cheap refreshes since the last full one
 
     def run(self, state: StepState, t_end: float, progress) -> TransientResult:
@@ -274,18 +273,19 @@ class _Integrator:
             history_invariants(asm, t, q, v, angles))
 
     # ----------------------------------------------------------- iteration matrix
-    def _jacobian(self, q, v, mu, loads, full: bool = True) -> None:
+    def _jacobian(self, q, v, mu, loads, full: bool = True, tangent=None) -> None:
         """Evaluate the parts of the iteration matrix at a state.
 
         M, K = ∂(∇P + Cᵀμ)/∂q and C on the free coordinates are evaluated every time
-        (cheap, analytic); the small load and momentum parts −∂f/∂q and G = ∂(M q̇)/∂q
-        (differences) only with ``full``, otherwise those of the last full evaluation
-        are kept.  The matrix for any step h is recombined from the parts in
-        :meth:`_factor` without evaluating the model again.
+        (cheap, analytic; ``tangent`` = (K, C) full size if already at hand); the small
+        load and momentum parts −∂f/∂q and G = ∂(M q̇)/∂q (differences) only with
+        ``full``, otherwise those of the last full evaluation are kept.  The matrix for
+        any step h is recombined from the parts in :meth:`_factor` without evaluating
+        the model again.
         """
         f, asm = self.asm.free, self.asm
         full = full or self._parts is None or self._since_full >= FULL_REFRESH
-        K, C = asm.tangent(q, mu, loads)
+        K, C = asm.tangent(q, mu, loads) if tangent is None else tangent
         ff = np.ix_(f, f)
         if full:
             G = asm.momentum_jacobian(q, v)[ff]
@@ -330,23 +330,19 @@ class _Integrator:
     def _step(self, st: StepState, h: float, index: int):
         """One generalized-α step of size h; returns (new state, report, error norm).
 
-        Modified Newton: the iteration matrix of an earlier state is kept while the
-        iterations contract fast (rate ≤ ``RATE_REFRESH``); otherwise it is evaluated
-        again at the current iterate, and a step that fails with an old matrix is
-        retried once with a fresh one before the step size is cut.
+        The iteration matrix is evaluated at the predicted state with the first
+        residual (one strain evaluation for both, :meth:`Assembly.static_system`) and
+        kept for the remaining iterations; it is evaluated again at the current
+        iterate when an iteration contracts slowly (rate > ``RATE_REFRESH``), and a
+        step that fails is retried once with the difference-quotient parts refreshed
+        too before the step size is cut.
         """
-        loads = LoadState.at_time(self.asm.model, st.t + h)
-        if self._parts is None or self._stale:
-            self._jacobian(st.q, st.v, st.mu, loads, full=False)
-            self._stale = False
-        out = self._attempt(st, h, index, fresh=self._lu is None)
+        out = self._attempt(st, h, index, full=False)
         if not out[1].converged:
-            self._jacobian(st.q, st.v, st.mu, loads, full=True)
-            out = self._attempt(st, h, index, fresh=True)
-        self._stale = out[1].iterations > ITER_REFRESH
+            out = self._attempt(st, h, index, full=True)
         return out
 
-    def _attempt(self, st: StepState, h: float, index: int, fresh: bool):
+    def _attempt(self, st: StepState, h: float, index: int, full: bool):
         """Predictor (q̈_{n+1} = q̈_n) and Newton corrector of the momentum residual.
 
         R = [(1 − α_m) π_{n+1} + α_m π_n − α_f ṗ_n]/(1 − α_f) − F(q, q̇, μ),
@@ -363,13 +359,17 @@ class _Integrator:
         known = (am * st.pi - af * st.pdot) / (1.0 - af)
         q = q_base + h * h * beta * (st.acc - am * st.a) / (1.0 - am)   # for q̈ = q̈_n
         mu = st.mu.copy()
-        self._fresh = fresh
         res_norm, converged, last, it, F = np.inf, False, None, 0, None
         while it < self.s.max_iterations:
             it += 1
             v = v_base + (gamma / (h * beta)) * (q - q_base)
             self.counters["n_residual"] += 1
-            r, c = asm.residual(q, mu, loads)
+            if it == 1:     # residual and iteration matrix at the predicted state
+                sys = asm.static_system(q, mu, loads, load_tangent=False)
+                r, c = sys.residual, sys.constraints
+                self._jacobian(q, v, mu, loads, full, (sys.tangent, sys.jacobian))
+            else:
+                r, c = asm.residual(q, mu, loads)
             mom, dT = asm.momentum_terms(q, v)
             F = (dT - r)[f]
             R = p.mass_factor * (mom[f] - p_base) / (h * gamma) + known - F
@@ -377,7 +377,6 @@ class _Integrator:
             dq, dmu = self._solve(h, R, c)
             if dq is not None and last is not None and np.linalg.norm(dq) > RATE_REFRESH * last:
                 self._jacobian(q, v, mu, loads, full=False)   # slow contraction: refresh
-                self._fresh = True
                 dq, dmu = self._solve(h, R, c)
             if dq is None:
                 break
