@@ -289,10 +289,10 @@ class Assembly:
 
         The cheap evaluation of a modified Newton iteration.
         """
-        t = self.evaluator.strain_terms(q, mu, loads, self.angle_ref, tangent=False)
-        r = t.residual - self.external_force(q, loads)
+        r, values = self.evaluator.strain_residual(q, mu, loads, self.angle_ref)
+        r = r - self.external_force(q, loads)
         self._add_normalization(q, mu, r)
-        return r, np.concatenate([self._normalization(q), t.values])
+        return r, np.concatenate([self._normalization(q), values])
 
     # ------------------------------------------------------------------------ loads
     def external_force(self, q: np.ndarray, loads: LoadState) -> np.ndarray:

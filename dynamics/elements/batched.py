@@ -51,14 +51,17 @@ class BatchedDotProducts:
         self.H = np.stack([p.hessians for p in prims])            # (n, n_body, 3, 4, 4)
         jac0 = DotProducts(first.vectors, first.pairs, n_x).chord_jacobian
         self.jac0 = np.broadcast_to(jac0, (len(prims), self.n_v, 3, n_x))
+        self.jac0_flat = jac0.reshape(self.n_v * 3, n_x)
+        self.lam_select = np.zeros((len(self.body) * 4, n_x))
+        self.lam_select[np.arange(len(self.body) * 4), self.lam_index.ravel()] = 1.0
         k = len(self.pi)
         self.Ai = np.zeros((k, self.n_v))
         self.Aj = np.zeros((k, self.n_v))
         self.Ai[np.arange(k), self.pi] = 1.0
         self.Aj[np.arange(k), self.pj] = 1.0
 
-    def vectors_at(self, X: np.ndarray):
-        """Values (n, n_v, 3) and Jacobians (n, n_v, 3, n_x) of every vector."""
+    def vectors(self, X: np.ndarray):
+        """Values (n, n_v, 3) of every vector and ∂(Rc)/∂λ (n, n_body, 3, 4) of the body ones."""
         n = X.shape[0]
         vals = np.empty((n, self.n_v, 3))
         lams = X[:, self.lam_index]                            # (n, n_body, 4)
@@ -67,10 +70,33 @@ class BatchedDotProducts:
         for k, v in self.chords:
             sq, sp = NODE_SIZE * v.q, NODE_SIZE * v.p
             vals[:, k] = X[:, sq:sq + 3] - X[:, sp:sp + 3]
+        return vals, jl
+
+    def vectors_at(self, X: np.ndarray):
+        """Values (n, n_v, 3) and Jacobians (n, n_v, 3, n_x) of every vector."""
+        vals, jl = self.vectors(X)
         jacs = self.jac0.copy()
         for m, k in enumerate(self.body):
             jacs[:, k, :, self.lam_index[m]] = jl[:, m].transpose(2, 0, 1)
         return vals, jacs
+
+    def values(self, vals: np.ndarray) -> np.ndarray:
+        """Primitives q (n, k) from the vectors of :meth:`vectors`."""
+        return np.einsum("eki,eki->ek", vals[:, self.pi], vals[:, self.pj])
+
+    def weighted_gradient(self, vals: np.ndarray, jl: np.ndarray, W: np.ndarray) -> np.ndarray:
+        """Σ_k W_ek ∂q_k/∂x per element, (n, n_x), without forming ∂q/∂x.
+
+        q_k = u·w gives Σ_k W_k (wᵀ ∂u/∂x + uᵀ ∂w/∂x): every vector's partners, weighted,
+        times its own Jacobian (the constant chord one, or ∂(Rc)/∂λ on its node's λ).
+        """
+        partner = self.Ai.T @ (W[:, :, None] * vals[:, self.pj]) \
+            + self.Aj.T @ (W[:, :, None] * vals[:, self.pi])      # (n, n_v, 3)
+        n = W.shape[0]
+        out = partner.reshape(n, -1) @ self.jac0_flat
+        body = (partner[:, self.body, None, :] @ jl)[:, :, 0, :]  # (n, n_body, 4)
+        out += body.reshape(n, -1) @ self.lam_select
+        return out
 
     def evaluate(self, X: np.ndarray):
         """Q (n, k), Q = ∂q/∂x (n, k, n_x), and the vectors for the Hessian."""
@@ -103,11 +129,14 @@ class GroupEvaluation:
     J: np.ndarray          # (n, n_s, n_x)
     _group: StrainGroup
     _map: object
+    _q: np.ndarray
     _Q: np.ndarray
     _cache: tuple
 
     def hessian(self, S: np.ndarray) -> np.ndarray:
         """Σ_i S_ei ∂²g_i/∂x² per element, (n, n_x, n_x) (cf. :func:`chain`)."""
+        if self._map.hess is None:      # evaluated without: the map again, with
+            self._map = self._group.scalar_map(self._q, True)
         W = np.einsum("ei,eik->ek", S, self._map.grad)
         outer = np.einsum("eka,ekl,elb->eab", self._Q,
                           np.einsum("ei,eikl->ekl", S, self._map.hess), self._Q)
@@ -133,21 +162,41 @@ class StrainGroup:
             self.n_s = 6
             l0 = np.array([e.l0 for e in elements])
             second = kind[1]
-            self._phi = lambda q: strain_map(q, l0, second)
+            self._phi = lambda q, hessian: strain_map(q, l0, second, hessian)
         else:
             self.n_s = 3
             self._phi = hinge_map
 
-    def evaluate(self, X: np.ndarray) -> GroupEvaluation:
-        """All members at once; X (n, ≥14) holds the element coordinates."""
+    def scalar_map(self, q: np.ndarray, hessian: bool):
+        """The members' scalar map g = φ(q) of the primitives q (n, k)."""
+        return self._phi(q, hessian)
+
+    def evaluate(self, X: np.ndarray, hessian: bool = True) -> GroupEvaluation:
+        """All members at once; X (n, ≥14) holds the element coordinates.
+
+        Without ``hessian`` the second derivatives of the scalar map are evaluated
+        only if :meth:`GroupEvaluation.hessian` is called.
+        """
         q, Q, cache = self.prims.evaluate(X[:, :self.n_x])
-        m = self._phi(q)
-        return GroupEvaluation(m.value, m.grad @ Q, self, m, Q, cache)
+        m = self._phi(q, hessian)
+        return GroupEvaluation(m.value, m.grad @ Q, self, m, q, Q, cache)
 
     def strains(self, X: np.ndarray) -> np.ndarray:
         """G (n, n_s) only."""
-        q, _, _ = self.prims.evaluate(X[:, :self.n_x])
-        return self._phi(q).value
+        vals, _ = self.prims.vectors(X[:, :self.n_x])
+        return self._phi(self.prims.values(vals), False).value
+
+    def strains_for_gradient(self, X: np.ndarray):
+        """G (n, n_s) and what :meth:`gradient` needs (no Jacobian is formed)."""
+        vals, jl = self.prims.vectors(X[:, :self.n_x])
+        m = self._phi(self.prims.values(vals), False)
+        return m.value, (vals, jl, m.grad)
+
+    def gradient(self, cache, S: np.ndarray) -> np.ndarray:
+        """Σ_i S_ei ∂g_i/∂x per element (n, n_x) = D_eᵀ s_e: a vector–Jacobian product."""
+        vals, jl, grad = cache
+        W = (S[:, None, :] @ grad)[:, 0, :]
+        return self.prims.weighted_gradient(vals, jl, W)
 
 
 def batch_kind(element) -> tuple | None:

@@ -173,49 +173,45 @@ class InertiaGroup:
         return out
 
     # ------------------------------------------------------------------ gravity
-    def gravity_forces(self, X, g):
-        """Conservative gravity f = −∂V/∂x (corotational_gravity), (n, n_x)."""
-        n = self.n
+    def _first_moments(self, X):
+        """λr, N = ∂λr/∂λ, the vectors of the primitives and w (Eq. a) per element."""
         lam_r, N = _average(X)
-        Xa = np.zeros((n, 21))
+        Xa = np.zeros((self.n, 21))
         Xa[:, :14] = X[:, :14]
         Xa[:, 17:21] = lam_r
-        q, Qa, _ = self.prims.evaluate(Xa)
-        mu = q @ self.L.T + self.offset
-        dmu = np.einsum("ik,nkx->nix", self.L, Qa)
-        dmu_x = np.zeros((n, 12, self.n_x))
-        dmu_x[:, :, :14] = dmu[:, :, :14]
-        lam_part = dmu[:, :, 17:21] @ N
-        dmu_x[:, :, _LP] += lam_part
-        dmu_x[:, :, _LQ] += lam_part
-        Q12, Qe = self.Q[:, :12], self.Q[:, 12:]
-        w = self.c0 + np.einsum("nia,ni->na", Q12, mu) + np.einsum("nia,ni->na", Qe, X[:, 14:])
-        dw = np.einsum("nia,nix->nax", Q12, dmu_x)
-        dw[:, :, 14:] += Qe.transpose(0, 2, 1)
+        vals, jl = self.prims.vectors(Xa)
+        mu = self.prims.values(vals) @ self.L.T + self.offset
+        w = self.c0 + (mu[:, None, :] @ self.Q[:, :12])[:, 0] \
+            + (X[:, None, 14:] @ self.Q[:, 12:])[:, 0]
+        return lam_r, N, vals, jl, w
+
+    def gravity_forces(self, X, g):
+        """Conservative gravity f = −∂V/∂x (corotational_gravity), (n, n_x).
+
+        f = (∂w/∂x)ᵀ t_g + (∂t_g/∂x)ᵀ w + m g on r^p, with (∂w/∂x)ᵀ t_g a vector–Jacobian
+        product through the primitives (∂μ̄_loc/∂x is never formed).
+        """
         g = np.asarray(g, float)
-        Rt = rotation_matrices(lam_r).transpose(0, 2, 1)
-        t_g = np.einsum("nij,nj->ni", self.R0t @ Rt, np.broadcast_to(g, (n, 3)))
-        dt = self.R0t @ rotate_jacobians(lam_r * _C, np.broadcast_to(g, (n, 3))) \
-            @ (_C[None, :, None] * N)
-        f = np.einsum("nax,na->nx", dw, t_g)
+        lam_r, N, vals, jl, w = self._first_moments(X)
+        t_g = (self.R0t @ rotation_matrices(lam_r).transpose(0, 2, 1)) @ g        # (n, 3)
+        weights = (self.Q[:, :12] @ t_g[:, :, None])[:, :, 0] @ self.L           # (n, 15)
+        fa = self.prims.weighted_gradient(vals, jl, weights)                      # (n, 21)
+        f = np.empty((self.n, self.n_x))
+        f[:, :14] = fa[:, :14]
+        f[:, 14:] = (self.Q[:, 12:] @ t_g[:, :, None])[:, :, 0]
         f[:, :3] += self.mass[:, None] * g
-        dtw = np.einsum("nai,na->ni", dt, w)
-        f[:, _LP] += dtw
-        f[:, _LQ] += dtw
+        dt = self.R0t @ rotate_jacobians(lam_r * _C, np.broadcast_to(g, (self.n, 3))) \
+            @ (_C[None, :, None] * N)
+        lam = ((w[:, None, :] @ dt) + (fa[:, None, 17:21] @ N))[:, 0]   # N is symmetric
+        f[:, _LP] += lam
+        f[:, _LQ] += lam
         return f
 
     def gravity_potentials(self, X, g):
         """V = −m g·r^p − t_g·w per element [J] (corotational_gravity, Eq. a), (n,)."""
-        lam_r, _ = _average(X)
-        Xa = np.zeros((self.n, 21))
-        Xa[:, :14] = X[:, :14]
-        Xa[:, 17:21] = lam_r
-        q, _, _ = self.prims.evaluate(Xa)
-        mu = q @ self.L.T + self.offset
-        w = self.c0 + np.einsum("nia,ni->na", self.Q[:, :12], mu) \
-            + np.einsum("nia,ni->na", self.Q[:, 12:], X[:, 14:])
         g = np.asarray(g, float)
-        t_g = np.einsum("nij,j->ni", self.R0t @ rotation_matrices(lam_r).transpose(0, 2, 1), g)
+        lam_r, _, _, _, w = self._first_moments(X)
+        t_g = (self.R0t @ rotation_matrices(lam_r).transpose(0, 2, 1)) @ g
         return -self.mass * (X[:, :3] @ g) - np.einsum("na,na->n", t_g, w)
 
     def gravity_tangent(self, X, g, rel_step: float):

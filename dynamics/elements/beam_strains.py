@@ -39,8 +39,8 @@ def beam_primitives(R0: np.ndarray, n_x: int = 14) -> DotProducts:
     return DotProducts(vectors, pairs, n_x)
 
 
-def first_order_map(q: np.ndarray, l0) -> ScalarMap:
-    """ε(q) of Eq. (14b) with ∂ε/∂q and ∂²ε/∂q².
+def first_order_map(q: np.ndarray, l0, hessian: bool = True) -> ScalarMap:
+    """ε(q) of Eq. (14b) with ∂ε/∂q and (with ``hessian``, else None) ∂²ε/∂q².
 
     ``q`` may carry leading batch axes (…, 7), with ``l0`` a scalar or of shape (…);
     the results then have the same leading axes (one element per batch entry).
@@ -51,10 +51,8 @@ def first_order_map(q: np.ndarray, l0) -> ScalarMap:
     ell = np.sqrt(q[..., 0])
     val = np.empty((*batch, 6))
     grad = np.zeros((*batch, 6, 7))
-    hess = np.zeros((*batch, 6, 7, 7))
     val[..., 0] = ell - l0
     grad[..., 0, 0] = 0.5 / ell
-    hess[..., 0, 0, 0] = -0.25 / ell**3
     val[..., 1] = 0.5 * l0 * (q[..., 1] - q[..., 2])
     grad[..., 1, 1], grad[..., 1, 2] = 0.5 * l0, -0.5 * l0
     c = _BENDING_SIGN * l0[..., None]
@@ -64,44 +62,56 @@ def first_order_map(q: np.ndarray, l0) -> ScalarMap:
     val[..., 2:] = c * q[..., 3:] / e1
     grad[..., i, k] = c / e1
     grad[..., i, 0] = -0.5 * c * q[..., 3:] / e1**3
+    if not hessian:
+        return ScalarMap(val, grad, None)
+    hess = np.zeros((*batch, 6, 7, 7))
+    hess[..., 0, 0, 0] = -0.25 / ell**3
     hess[..., i, k, 0] = hess[..., i, 0, k] = -0.5 * c / e1**3
     hess[..., i, 0, 0] = 0.75 * c * q[..., 3:] / e1**5
     return ScalarMap(val, grad, hess)
 
 
-def second_order_terms(eps: np.ndarray, l0) -> ScalarMap:
+def second_order_terms(eps: np.ndarray, l0, hessian: bool = True) -> ScalarMap:
     """ε* = ψ(ε) (notes §2a) with ∂ψ/∂ε (6, 6) and the constant ∂²ψ/∂ε² (6, 6, 6).
 
-    Batch axes as in :func:`first_order_map`.
+    Batch axes as in :func:`first_order_map`; without ``hessian`` ``hess`` is None.
     """
     eps = np.asarray(eps, float)
     batch = eps.shape[:-1]
     l0 = np.broadcast_to(np.asarray(l0, float), batch)
     val = eps.copy()
     grad = np.broadcast_to(np.eye(6), (*batch, 6, 6)).copy()
-    hess = np.zeros((*batch, 6, 6, 6))
     f = 1.0 / (30.0 * l0)
     for b in (slice(2, 4), slice(4, 6)):
         e = eps[..., b]
         ce = e @ _C_BEND
         val[..., 0] += f * np.einsum("...i,...i->...", ce, e)
         grad[..., 0, b] = 2.0 * f[..., None] * ce
-        hess[..., 0, b, b] = 2.0 * f[..., None, None] * _C_BEND
     val[..., 1] += (eps[..., 3] * eps[..., 4] - eps[..., 2] * eps[..., 5]) / l0
     grad[..., 1, 2:6] = np.stack([-eps[..., 5], eps[..., 4], eps[..., 3], -eps[..., 2]],
                                  axis=-1) / l0[..., None]
+    if not hessian:
+        return ScalarMap(val, grad, None)
+    hess = np.zeros((*batch, 6, 6, 6))
+    for b in (slice(2, 4), slice(4, 6)):
+        hess[..., 0, b, b] = 2.0 * f[..., None, None] * _C_BEND
     hess[..., 1, 3, 4] = hess[..., 1, 4, 3] = 1.0 / l0
     hess[..., 1, 2, 5] = hess[..., 1, 5, 2] = -1.0 / l0
     return ScalarMap(val, grad, hess)
 
 
-def strain_map(q: np.ndarray, l0, second_order: bool) -> ScalarMap:
-    """ε(q) or ε*(q) with derivatives (chain rule through :func:`second_order_terms`)."""
-    m = first_order_map(q, l0)
+def strain_map(q: np.ndarray, l0, second_order: bool, hessian: bool = True) -> ScalarMap:
+    """ε(q) or ε*(q) with derivatives (chain rule through :func:`second_order_terms`).
+
+    Without ``hessian`` the second derivatives are left out (``hess`` is None).
+    """
+    m = first_order_map(q, l0, hessian)
     if not second_order:
         return m
-    s = second_order_terms(m.value, l0)
+    s = second_order_terms(m.value, l0, hessian)
     grad = s.grad @ m.grad
+    if not hessian:
+        return ScalarMap(s.value, grad, None)
     hess = np.einsum("...ij,...jab->...iab", s.grad, m.hess) \
         + np.einsum("...ijk,...ja,...kb->...iab", s.hess, m.grad, m.grad)
     return ScalarMap(s.value, grad, hess)

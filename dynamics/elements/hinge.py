@@ -24,10 +24,11 @@ from dynamics.rotations import frame_from_axis
 from superelement.errors import ModelError
 
 
-def hinge_map(q: np.ndarray) -> ScalarMap:
+def hinge_map(q: np.ndarray, hessian: bool = True) -> ScalarMap:
     """The hinge strains ε(q) and their derivatives (leading batch axes allowed).
 
     q = (e_z^p·e_y^q, e_y^p·e_z^q, e_y^p·e_y^q, e_z^p·e_z^q, e_z^p·e_x^q, e_y^p·e_x^q).
+    Without ``hessian`` the second derivatives are left out (``hess`` is None).
     """
     q = np.asarray(q, float)
     batch = q.shape[:-1]
@@ -40,6 +41,8 @@ def hinge_map(q: np.ndarray) -> ScalarMap:
     dy, dx = np.array([1.0, -1.0, 0, 0, 0, 0]), np.array([0, 0, 1.0, 1.0, 0, 0])
     grad[..., 0, :] = (x[..., None] * dy - y[..., None] * dx) / r2[..., None]
     grad[..., 1, 4], grad[..., 2, 5] = -1.0, 1.0
+    if not hessian:
+        return ScalarMap(val, grad, None)
     hess = np.zeros((*batch, 3, 6, 6))
     hyy, hxx, hxy = -2 * x * y / r2**2, 2 * x * y / r2**2, (y * y - x * x) / r2**2
     hess[..., 0, :, :] = hyy[..., None, None] * np.outer(dy, dy) \
@@ -94,7 +97,7 @@ class Hinge(Element):
         return self.R0[:, 0].copy()
 
     def strains(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
-        return hinge_map(self.primitives.values(x)).value
+        return hinge_map(self.primitives.values(x), hessian=False).value
 
     def strain_jacobian(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
         return chain(self.primitives, hinge_map, x)[1]

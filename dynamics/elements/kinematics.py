@@ -134,11 +134,11 @@ class DotProducts:
 
 @dataclass(frozen=True)
 class ScalarMap:
-    """g = φ(q) at one point: values (n,), φ,q (n, k) and φ,qq (n, k, k)."""
+    """g = φ(q) at one point: values (n,), φ,q (n, k) and φ,qq (n, k, k) (None: not asked)."""
 
     value: np.ndarray
     grad: np.ndarray
-    hess: np.ndarray
+    hess: np.ndarray | None
 
 
 def chain(prims: DotProducts, phi, x: np.ndarray):

@@ -69,13 +69,13 @@ class TwoNodeElement(Element):
     def strain_names(self) -> tuple[str, ...]:  # noqa: D102
         return EPSILON_NAMES + tuple(getattr(self, "eta_names", ()))
 
-    def scalar_map(self, q):
+    def scalar_map(self, q, hessian: bool = True):
         """The scalar map ε = φ(q) of the primitives (:func:`strain_map`)."""
-        return strain_map(q, self.l0, self.second_order)
+        return strain_map(q, self.l0, self.second_order, hessian)
 
     def deformations(self, x: np.ndarray) -> np.ndarray:
         """The six deformation coordinates ε (or ε*)."""
-        return self.scalar_map(self.primitives.values(x)).value
+        return self.scalar_map(self.primitives.values(x), hessian=False).value
 
     def strains(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
         return self.deformations(x)

@@ -66,6 +66,10 @@ class Evaluator(Protocol):
                      tangent: bool) -> StrainTerms:
         """Residual, constraint rows and (with ``tangent``) K0 and the geometric part."""
 
+    def strain_residual(self, q: np.ndarray, mu: np.ndarray, loads,
+                        angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Σ_e D_eᵀ s_e, constraint values): the residual part of :meth:`strain_terms`."""
+
     def strain_constraints(self, q: np.ndarray, loads, angles: np.ndarray) -> np.ndarray:
         """The values of the rigid and prescribed strain constraints only."""
 

@@ -107,15 +107,19 @@ class BatchedStrains:
 
     # ---------------------------------------------------------------- evaluation
     def kinematics(self, q: np.ndarray, angles: np.ndarray,
-                   jacobian: bool = True) -> Kinematics:
-        """G (angles continued from the branch) and (if asked) D = ∂g/∂q of all elements."""
+                   jacobian: bool = True, hessian: bool = True) -> Kinematics:
+        """G (angles continued from the branch) and (if asked) D = ∂g/∂q of all elements.
+
+        ``hessian=False``: the groups' scalar maps without second derivatives (they are
+        evaluated if :meth:`hessian_sum` asks for them after all).
+        """
         g = np.empty(self.n_g)
         D = self.D0.copy() if jacobian else None
         evals, rest = [], []
         for grp, cols, rows in zip(self.groups, self.group_cols, self.group_rows, strict=True):
             X = q[cols]
             if jacobian:
-                ev = grp.evaluate(X)
+                ev = grp.evaluate(X, hessian)
                 g[rows] = ev.g
                 D[rows[:, :, None], cols[:, None, :]] = ev.J
                 evals.append((grp, ev))
@@ -135,6 +139,31 @@ class BatchedStrains:
 
     def _element(self, e: int):
         return self._elements[e]
+
+    def residual(self, q: np.ndarray, mu: np.ndarray, strain_load_factors, prescribed,
+                 angles: np.ndarray):
+        """(Dᵀ s, constraint values) without forming D: vector–Jacobian products per group."""
+        g = np.empty(self.n_g)
+        caches = []
+        for grp, cols, rows in zip(self.groups, self.group_cols, self.group_rows, strict=True):
+            g[rows], cache = grp.strains_for_gradient(q[cols])
+            caches.append(cache)
+        g[self.eta_rows] = q[self.eta_cols]
+        for e, d, rows in self.rest:
+            g[rows] = self._element(e).strains(q[d])
+        if len(self.angle_rows):
+            g[self.angle_rows] = continue_angles(g[self.angle_rows], angles)
+        s = self.stresses(g, mu, strain_load_factors)
+        r = np.zeros(self.n_q)
+        if len(self.eta_cols):
+            r += np.bincount(self.eta_cols, s[self.eta_rows], minlength=self.n_q)
+        for grp, cols, rows, cache in zip(self.groups, self.group_cols, self.group_rows, caches,
+                                          strict=True):
+            r += np.bincount(cols.ravel(), grp.gradient(cache, s[rows]).ravel(),
+                             minlength=self.n_q)
+        for e, d, rows in self.rest:
+            r[d] += self._element(e).strain_jacobian(q[d]).T @ s[rows]
+        return r, self.constraint_values(g, prescribed)
 
     def stresses(self, g: np.ndarray, mu: np.ndarray, strain_load_factors) -> np.ndarray:
         """s: σ on elastic strains, μ on constrained ones, −Q on loaded ones."""
@@ -341,7 +370,7 @@ class BatchedEvaluator:
 
     def strain_terms(self, q, mu, loads, angles, tangent: bool) -> StrainTerms:  # noqa: D102
         st = self.strains
-        kin = st.kinematics(q, angles)
+        kin = st.kinematics(q, angles, hessian=tangent)
         s = st.stresses(kin.g, mu, loads.strain_loads)
         K0 = G = None
         if tangent:
@@ -353,6 +382,9 @@ class BatchedEvaluator:
                 K0 = np.zeros_like(G)
         return StrainTerms(kin.D.T @ s, K0, G, kin.D[st.constrained],
                            st.constraint_values(kin.g, loads.prescribed))
+
+    def strain_residual(self, q, mu, loads, angles):  # noqa: D102
+        return self.strains.residual(q, mu, loads.strain_loads, loads.prescribed, angles)
 
     def strain_constraints(self, q, loads, angles) -> np.ndarray:  # noqa: D102
         st = self.strains

@@ -63,6 +63,10 @@ class ReferenceEvaluator:
                 p += 1
         return p
 
+    def strain_residual(self, q, mu, loads, angles):  # noqa: D102
+        t = self.strain_terms(q, mu, loads, angles, tangent=False)
+        return t.residual, t.values
+
     def strain_terms(self, q, mu, loads, angles, tangent: bool) -> StrainTerms:  # noqa: D102
         n_s = sum(len(c) for c in self.constrained)
         r = np.zeros(self.n_q)
