@@ -199,8 +199,9 @@ class Assembly:
     # ---------------------------------------------------------------- angle branch
     def angles(self, q: np.ndarray) -> np.ndarray:
         """Every angle strain at q, continued from this assembly's branch (``angle_ref``)."""
-        return np.array([self._element_strains(e, q[self.dofs[e]])[i]
-                         for e, i in self.angle_map.items])
+        if not len(self.angle_map):
+            return np.zeros(0)
+        return self.evaluator.strain_angles(q, self.angle_ref)
 
     def on_branch(self, angles) -> Assembly:
         """The same assembly with the angle strains continued from ``angles`` [rad].

@@ -73,6 +73,9 @@ class Evaluator(Protocol):
     def strain_constraints(self, q: np.ndarray, loads, angles: np.ndarray) -> np.ndarray:
         """The values of the rigid and prescribed strain constraints only."""
 
+    def strain_angles(self, q: np.ndarray, angles: np.ndarray) -> np.ndarray:
+        """Every angle strain (AngleMap order), continued from the branch ``angles``."""
+
     def mass(self, q: np.ndarray) -> np.ndarray:
         """M(q) (Eq. 31 per superelement)."""
 

@@ -33,6 +33,7 @@ from dynamics.elements.batched import strain_groups
 from dynamics.elements.batched_inertia import InertiaGroup, has_corotational_inertia
 from dynamics.elements.superelement import Superelement
 from dynamics.evaluation import FD_STEP, StrainTerms, central_jacobian
+from dynamics.evaluation.strain_subset import StrainSubset
 from dynamics.model import StrainKind
 
 
@@ -67,6 +68,10 @@ class BatchedStrains:
         self.g0 = np.concatenate([np.asarray(g, float) for g in asm.g0] or [np.zeros(0)])
         self.angle_rows = asm.angle_map.rows
         self._setup_stresses(asm)
+        constrained = [e for e in range(len(elements)) if len(asm.constrained[e])]
+        with_angles = sorted({e for e, _ in asm.angle_map.items})
+        self._constrained_elements = StrainSubset(asm, elements, self.offset, constrained)
+        self._angle_elements = StrainSubset(asm, elements, self.offset, with_angles)
 
     def _setup_groups(self, asm, elements) -> None:
         self.group_cols, self.group_rows, self.group_flat = [], [], []
@@ -164,6 +169,17 @@ class BatchedStrains:
         for e, d, rows in self.rest:
             r[d] += self._element(e).strain_jacobian(q[d]).T @ s[rows]
         return r, self.constraint_values(g, prescribed)
+
+    def constraint_strains(self, q: np.ndarray, prescribed, angles: np.ndarray) -> np.ndarray:
+        """The constraint values of the strains, from the constrained elements only."""
+        g = self._constrained_elements.strains(q)
+        if len(self.angle_rows):
+            g[self.angle_rows] = continue_angles(g[self.angle_rows], angles)
+        return self.constraint_values(g, prescribed)
+
+    def angles(self, q: np.ndarray, angles: np.ndarray) -> np.ndarray:
+        """The angle strains continued from the branch ``angles``, from their elements only."""
+        return continue_angles(self._angle_elements.strains(q)[self.angle_rows], angles)
 
     def stresses(self, g: np.ndarray, mu: np.ndarray, strain_load_factors) -> np.ndarray:
         """s: σ on elastic strains, μ on constrained ones, −Q on loaded ones."""
@@ -390,7 +406,10 @@ class BatchedEvaluator:
         st = self.strains
         if not len(st.constrained):
             return np.zeros(0)
-        return st.constraint_values(st.kinematics(q, angles, False).g, loads.prescribed)
+        return st.constraint_strains(q, loads.prescribed, angles)
+
+    def strain_angles(self, q, angles) -> np.ndarray:  # noqa: D102
+        return self.strains.angles(q, angles)
 
     def mass(self, q) -> np.ndarray:  # noqa: D102
         return self.inertia.mass(q)

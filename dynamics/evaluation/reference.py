@@ -89,6 +89,10 @@ class ReferenceEvaluator:
             p = self._constraint_values(e, g, loads, c, p)
         return StrainTerms(r, K0, G, C, c)
 
+    def strain_angles(self, q, angles) -> np.ndarray:  # noqa: D102
+        return np.array([self._strains(e, q[self.dofs[e]], angles)[i]
+                         for e, i in self.angle_map.items])
+
     def strain_constraints(self, q, loads, angles) -> np.ndarray:  # noqa: D102
         c, p = np.zeros(sum(len(con) for con in self.constrained)), 0
         for e in range(len(self.elements)):

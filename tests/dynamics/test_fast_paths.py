@@ -59,6 +59,8 @@ def test_static_system_matches_reference(name):
     _close(r, b.residual)
     _close(c, b.constraints)
     _close(fast.constraints(q, loads), ref.constraints(q, loads))
+    _close(fast.angles(q), ref.angles(q))      # the angle strains of their elements only
+    assert len(ref.angles(q)) == len(ref.angle_map)
 
 
 @pytest.mark.parametrize("name", sorted(MODELS))
