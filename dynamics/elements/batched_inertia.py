@@ -76,9 +76,9 @@ class InertiaGroup:
         self.prims = BatchedDotProducts([gr.primitives for gr in grav], 21)
 
     # ------------------------------------------------------------------ inertia
-    def b_matrix(self, X):
-        """B of Eq. (29), (n, 12, 14), and T = R0ᵀ Rrᵀ."""
-        lam_r, _ = _average(X)
+    def b_matrix(self, X, average=None):
+        """B of Eq. (29), (n, 12, 14), and T = R0ᵀ Rrᵀ (``average``: (λr, N) if at hand)."""
+        lam_r, _ = _average(X) if average is None else average
         T = self.R0t @ rotation_matrices(lam_r).transpose(0, 2, 1)
         B = np.zeros((self.n, 12, 14))
         B[:, 0:3, 0:3] = B[:, 6:9, 7:10] = T
@@ -142,13 +142,27 @@ class InertiaGroup:
     def momentum_terms(self, X, Xd):
         """(M ẋ, ∂T/∂x at fixed ẋ) per element, (n, n_x) each.
 
-        ∂T/∂x = (B*ᵀ (M̄μμ v̄ + M̄μη η̄̇), 0) (:mod:`~dynamics.elements.corotational_mass`).
+        ∂T/∂x = (B*ᵀ (M̄μμ v̄ + M̄μη η̄̇), 0) (:mod:`~dynamics.elements.corotational_mass`),
+        B*ᵀ P formed block by block (B* of :meth:`_b_dot_and_star` is not built).
         """
-        momenta, P = self._momenta(self.b_matrix(X), Xd)
-        _, Bs = self._b_dot_and_star(X, Xd)
+        average = _average(X)
+        momenta, P = self._momenta(self.b_matrix(X, average), Xd)
         grad = np.zeros((self.n, self.n_x))
-        grad[:, :14] = np.einsum("nij,ni->nj", Bs, P[:, :12])
+        grad[:, :14] = self._b_star_transpose(average, Xd, P[:, :12])
         return momenta, grad
+
+    def _b_star_transpose(self, average, Xd, P):
+        """B*ᵀ P (n, 14) for P (n, 12): the blocks of B* (:meth:`_b_dot_and_star`)."""
+        lam_r, N = average
+        conj = lam_r * _C
+        PR = (P.reshape(self.n, 4, 1, 3) @ self.R0t[:, None])[:, :, 0, :]    # (n, 4, 3): R0 P
+        lam = (PR[:, 0, None, :] @ rotate_jacobians(conj, Xd[:, 0:3]))[:, 0] \
+            + (PR[:, 2, None, :] @ rotate_jacobians(conj, Xd[:, 7:10]))[:, 0]
+        lam = ((lam * _C)[:, None, :] @ N)[:, 0]           # N is symmetric
+        out = np.zeros((self.n, 14))
+        out[:, _LP] = lam - 2.0 * (PR[:, 1, None, :] @ lambda_bar_matrices(Xd[:, _LP]))[:, 0]
+        out[:, _LQ] = lam - 2.0 * (PR[:, 3, None, :] @ lambda_bar_matrices(Xd[:, _LQ]))[:, 0]
+        return out
 
     def momentum_jacobian(self, X, Xd, rel_step: float):
         """∂(M ẋ)/∂x at fixed ẋ (n, n_x, n_x) by central differences, all elements at once."""
