@@ -76,8 +76,10 @@ logger = logging.getLogger(__name__)
 #: A Newton increment larger than this fraction of the previous one means slow
 #: contraction: the iteration matrix is evaluated again at the current iterate.
 RATE_REFRESH = 0.2
-#: Cheap refreshes (M, K, C) between full ones (also −∂f/∂q and ∂h/∂q̇).
-FULL_REFRESH = 25
+#: Cheap refreshes (M, K, C) between full ones (also −∂f/∂q and ∂h/∂q̇).  On the 0.4 s
+#: mechanism response (one cheap refresh per step): 10 / 25 / 50 / 100 gave 2236 / 2369 /
+#: 2484 / 2627 residuals with 76 / 32 / 17 / 9 full ones (≈ 17 residuals' cost each).
+FULL_REFRESH = 50
 #: Largest factor by which an accepted step may grow the next one.
 MAX_GROWTH = 2.0
 
