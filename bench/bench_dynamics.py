@@ -1,6 +1,8 @@
 """Speed benchmark of `dynamics` (issue 4, "How fast"): element kinds, the 60-DOF mechanism.
 
 Run:  .venv/bin/python bench/bench_dynamics.py [--reference] [--t-end 0.4] [--accuracy]
+      .venv/bin/python bench/bench_dynamics.py --before COMMIT [--repeat 2] [--accuracy]
+          [--only mechanism|free]
       .venv/bin/python bench/bench_dynamics.py --flexure [--steps 20] [--out bench/out]
 
 One run measures, on one core (BLAS threads are set to 1 before NumPy is imported):
@@ -20,8 +22,11 @@ slice of 4 with the per-element reference assembly and prints ratios; ``--accura
 repeats 4 with 10× tighter tolerances and prints the differences.  The superelement
 data are beam theory (tests/dynamics/beam_superelement.py), not reduced FE files.
 ``--flexure`` runs the older Sect. 5.1 flexure sweeps and transients with plots.
-The time integration before/after (issue 16: the momentum form, the error control, the
-free demo superelement) is ``bench/dynamics_before_after.py``.
+``--before COMMIT`` (issue 16 item 4) runs, instead, the 0.4 s Eq. (40) mechanism response
+and the 1 s free vibration of the demo superelement with the code of COMMIT and of this
+checkout alternately in fresh interpreters, wall and process CPU time, and the differences
+of the trajectories (``bench/dynamics_speed.py``).  The time integration before/after of
+issue 16 item 3 (the momentum form, the error control) is ``bench/dynamics_before_after.py``.
 """
 
 import os
@@ -275,7 +280,18 @@ def main(argv=None):
     p.add_argument("--flexure", action="store_true", help="the Sect. 5.1 flexure benchmark")
     p.add_argument("--steps", type=int, default=20)
     p.add_argument("--out", type=Path, default=Path("bench/out"))
+    p.add_argument("--before", metavar="COMMIT",
+                   help="time the transients of COMMIT and of this checkout (issue 16 item 4)")
+    p.add_argument("--repeat", type=int, default=2, help="--before: runs of each")
+    p.add_argument("--only", choices=("mechanism", "free"), help="--before: one scenario")
+    p.add_argument("--superelement", type=Path,
+                   default=Path(__file__).resolve().parents[1] / "out/demo/superelement.h5")
     a = p.parse_args(argv)
+    if a.before:
+        from dynamics_speed import before_after
+
+        before_after(a.before, a.superelement, a.repeat, a.accuracy, a.only)
+        return
     if a.flexure:
         a.out.mkdir(parents=True, exist_ok=True)
         for kind in ("beam", "se-c", "se-cw"):
