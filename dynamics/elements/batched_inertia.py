@@ -60,6 +60,7 @@ class InertiaGroup:
     def __init__(self, elements, n_x: int):
         n = len(elements)
         self.n, self.n_x = n, n_x
+        self._elements, self._tile = list(elements), None
         m = n_x - 14
         self.R0t = np.stack([e.inertia.R0.T for e in elements])
         self.M_bar = np.zeros((n, 12 + m, 12 + m))
@@ -164,16 +165,27 @@ class InertiaGroup:
         out[:, _LQ] = lam - 2.0 * (PR[:, 3, None, :] @ lambda_bar_matrices(Xd[:, _LQ]))[:, 0]
         return out
 
+    def _central_columns(self, fun, X, step):
+        """(fun(X + s e_j) − fun(X − s e_j)) / 2s of every column j, (n, n_out, n_x).
+
+        All 2 n_x perturbed states in one call of ``fun(group, states)`` on this group
+        repeated 2 n_x times (built once), instead of 2 n_x calls on n elements.
+        """
+        n, m = X.shape
+        if self._tile is None:
+            self._tile = InertiaGroup(self._elements * (2 * m), m)
+        Xp = np.broadcast_to(X, (2, m, n, m)).copy()
+        j = np.arange(m)
+        Xp[0, j, :, j] += step
+        Xp[1, j, :, j] -= step
+        F = fun(self._tile, Xp.reshape(2 * m * n, m)).reshape(2, m, n, -1)
+        return ((F[0] - F[1]) / (2.0 * step[None, :, None])).transpose(1, 2, 0)
+
     def momentum_jacobian(self, X, Xd, rel_step: float):
         """∂(M ẋ)/∂x at fixed ẋ (n, n_x, n_x) by central differences, all elements at once."""
-        out = np.empty((self.n, self.n_x, self.n_x))
         step = rel_step * np.maximum(1.0, np.abs(X).max(axis=1))
-        for j in range(self.n_x):
-            d = np.zeros_like(X)
-            d[:, j] = step
-            out[:, :, j] = (self.momenta(X + d, Xd) - self.momenta(X - d, Xd)) \
-                / (2.0 * step[:, None])
-        return out
+        Xd_all = np.tile(Xd, (2 * self.n_x, 1))
+        return self._central_columns(lambda grp, Xs: grp.momenta(Xs, Xd_all), X, step)
 
     def velocity_tangent(self, X, Xd):
         """∂h/∂q̇ (n, n_x, n_x), exact (unit-step central differences of a quadratic)."""
@@ -230,11 +242,5 @@ class InertiaGroup:
 
     def gravity_tangent(self, X, g, rel_step: float):
         """∂f_g/∂x (n, n_x, n_x) by central differences, all elements at once."""
-        out = np.empty((self.n, self.n_x, self.n_x))
         step = rel_step * np.maximum(1.0, np.abs(X).max(axis=1))
-        for j in range(self.n_x):
-            d = np.zeros_like(X)
-            d[:, j] = step
-            out[:, :, j] = (self.gravity_forces(X + d, g)
-                            - self.gravity_forces(X - d, g)) / (2.0 * step[:, None])
-        return out
+        return self._central_columns(lambda grp, Xs: grp.gravity_forces(Xs, g), X, step)
