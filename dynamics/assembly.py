@@ -20,6 +20,9 @@ Potential (Eq. 16 and the loads; σ by Eq. 37)::
 
     P(q) = Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E − Σ Fᵀ r − Σ Q g_i        (E: elastic)
 
+plus, for a superelement with higher-order terms, their cubic and quartic energy in
+(g − g0)_E (σ = ∂U/∂e, tangent D_Eᵀ ∂²U/∂e² D_E; :mod:`dynamics.evaluation.higher_order`).
+
 Every element contributes through one stress-like vector s_e (σ = S (g − g0) on the
 elastic strains, μ on the constrained ones, −Q on loaded ones), so that the
 stationarity residual of L = P + μᵀ c is Σ_e D_eᵀ s_e + (normalization) − f and
@@ -37,6 +40,7 @@ import numpy as np
 from dynamics.angles import AngleMap
 from dynamics.elements.base import NODE_SIZE
 from dynamics.evaluation import Evaluator, make_evaluator
+from dynamics.evaluation.higher_order import elastic_terms
 from dynamics.model import ORIENTATION, POSITION, Model, StrainKind
 from dynamics.rotations import lambda_matrix
 from superelement.errors import ModelError
@@ -133,12 +137,13 @@ class Assembly:
 
     # ----------------------------------------------------------------------- set-up
     def _setup_strains(self) -> None:
-        self.elastic, self.stiff, self.constrained = [], [], []
+        self.elastic, self.stiff, self.constrained, self.higher = [], [], [], []
         for entry in self.model.elements:
             kinds = entry.kinds
             el = np.array([i for i, k in enumerate(kinds) if k is StrainKind.ELASTIC], int)
             S = entry.element.stiffness()
             self.elastic.append(el)
+            self.higher.append(elastic_terms(entry.element, el))
             self.stiff.append(np.asarray(S)[np.ix_(el, el)] if len(el) else np.zeros((0, 0)))
             self.constrained.append(np.array(
                 [i for i, k in enumerate(kinds)
@@ -381,7 +386,7 @@ class Assembly:
 
     # ------------------------------------------------------------- energies, strains
     def elastic_energy(self, q: np.ndarray) -> float:
-        """Σ_e ½ (g − g0)_Eᵀ S_EE (g − g0)_E (Eq. 16)."""
+        """Σ_e U_e: ½ (g − g0)_Eᵀ S_EE (g − g0)_E (Eq. 16) plus any higher-order terms."""
         return self.evaluator.strain_energy(q, self.angle_ref)
 
     def gravity_potential(self, q: np.ndarray, loads: LoadState) -> float:

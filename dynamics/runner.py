@@ -26,6 +26,7 @@ from dynamics.analyses.transient import GeneralizedAlpha, TransientSettings, sol
 from dynamics.assembly import Assembly, LoadState
 from dynamics.elements.hinge import Hinge
 from dynamics.elements.two_node import CorotationalMassElement
+from dynamics.evaluation.higher_order import range_excess
 from dynamics.modelfile import ModelFile
 from dynamics.report import (
     describe_mode,
@@ -47,6 +48,9 @@ AXIAL_STRAIN_WARN = 0.01
 #: no physical meaning there (a rod under 4.5 EA "converges" at 450 % strain, and under
 #: −4.5 EA to a rod turned inside out at +250 %).
 AXIAL_STRAIN_LIMIT = 0.1
+#: |e_a| / range_a above which a coordinate of a superelement's higher-order strain energy
+#: is reported: its cubic and quartic terms were identified within range_a only.
+RANGE_WARN_FACTOR = 1.5
 
 
 @dataclass(frozen=True)
@@ -109,6 +113,7 @@ def run(mf: ModelFile, output_dir: Path | None = None, plots: bool = True,
     if outcome.result is None:
         return outcome
     check_strains(mf, asm, outcome.result)
+    check_higher_order_range(mf, asm, outcome.result)
     if base is None:
         return outcome
     files = [write_hdf5(base.with_suffix(".h5"), outcome.result, mf.model.name)]
@@ -148,8 +153,7 @@ def check_strains(mf: ModelFile, asm: Assembly, result, max_states: int = 200) -
                if isinstance(entry.element, CorotationalMassElement)]
     if not elastic or len(qs) == 0:
         return 0.0
-    picks = np.unique(np.r_[np.linspace(0, len(qs) - 1, min(len(qs), max_states)).astype(int),
-                            len(qs) - 1])
+    picks = _picks(len(qs), max_states)
     worst = (0.0, 0, 0)
     for k in picks:
         g = asm.strains(qs[k])
@@ -169,6 +173,36 @@ def check_strains(mf: ModelFile, asm: Assembly, result, max_states: int = 200) -
         warnings.warn(f"{where}, beyond the {100 * AXIAL_STRAIN_WARN:g} % elastic range of "
                       "metals: the result is the linear-elastic model's only", stacklevel=2)
     return abs(strain)
+
+
+def _picks(n: int, max_states: int) -> np.ndarray:
+    """At most ``max_states`` evenly spread indices of n states, the last one included."""
+    return np.unique(np.r_[np.linspace(0, n - 1, min(n, max_states)).astype(int), n - 1])
+
+
+def check_higher_order_range(mf: ModelFile, asm: Assembly, result,
+                             max_states: int = 200) -> float:
+    """Largest |e_a| / range_a of the higher-order strain energies over the result's states.
+
+    Warns once (the worst coordinate) above :data:`RANGE_WARN_FACTOR`: the polynomial
+    energy of schema 1.1 is extrapolated beyond the amplitudes it was identified over.
+    """
+    if not any(h is not None for h in asm.higher):
+        return 0.0
+    params, qs, what, unit = _states(result)
+    if len(qs) == 0:
+        return 0.0
+    picks = _picks(len(qs), max_states)
+    ratio, e, i, k, value, allowed = range_excess(asm, qs[picks])
+    if ratio > RANGE_WARN_FACTOR:
+        names = {j: n for n, j in mf.element_names.items()}
+        strain = mf.model.elements[e].element.strain_names[i]
+        warnings.warn(f"element {names.get(e, e)!r}: its coordinate {strain!r} reaches "
+                      f"|e| = {value:.3g} at {what} {params[picks[k]]:.6g}{unit}, {ratio:.3g} "
+                      f"times the range {allowed:.3g} over which its higher-order strain "
+                      "energy was identified: the cubic and quartic terms are extrapolated",
+                      stacklevel=2)
+    return ratio
 
 
 def _static(mf, asm, progress) -> RunOutcome:

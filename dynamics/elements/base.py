@@ -12,7 +12,9 @@ are simply not referenced: their rows and columns in every derivative are zero.
 The element describes itself by *generalized strains* g(x_e) (SPACAR's
 deformations; for the superelement g = (ε, η̄), Eqs. 14-15) and, optionally, a
 constant stiffness S_e so that its potential is ½ (g − g0)ᵀ S_e (g − g0) and its
-stress resultants are σ = S_e (g − g0) (Eq. 37).  Which strains are elastic,
+stress resultants are σ = S_e (g − g0) (Eq. 37); a superelement may add cubic and
+quartic terms to that potential (:meth:`Element.higher_order_terms`,
+:mod:`dynamics.evaluation.higher_order`).  Which strains are elastic,
 rigid (constraints), free or prescribed is decided by the model, not the element.
 
 Every method takes its state as arguments and returns arrays: elements hold no
@@ -74,6 +76,14 @@ class Element(ABC):
     # -- constitutive ----------------------------------------------------------------
     def stiffness(self) -> np.ndarray | None:
         """Constant stiffness S_e (n_strain × n_strain), or None for a massless rigid link."""
+        return None
+
+    def higher_order_terms(self):
+        """Cubic and quartic terms of the strain energy in g − g0, or None (quadratic).
+
+        A :class:`superelement.higher_order.HigherOrderTerms` whose coordinates index the
+        element's strains g; the energy is then ½ eᵀ S_e e + (1/6) C e e e + (1/24) Q e e e e.
+        """
         return None
 
     # -- inertia ---------------------------------------------------------------------

@@ -5,7 +5,9 @@ g = (ε, η̄) with ε of Eq. (14b) (first order, as in the paper), so
 
     D,x = [∂ε/∂x, 0; 0, I],     Σ_i s_i ∂²g_i/∂x² = Σ_{i≤6} s_i ∂²ε_i/∂x²  (η̄ enters linearly);
 
-stiffness S = [A; I]ᵀ S̄ [A; I] (Eq. 20) from the file; mass M(x) = [B; I]ᵀ M̄ [B; I]
+stiffness S = [A; I]ᵀ S̄ [A; I] (Eq. 20) from the file, with the optional cubic and
+quartic energy terms of a schema-1.1 file (:meth:`Superelement.higher_order_terms`,
+evaluated by :mod:`dynamics.evaluation.higher_order`); mass M(x) = [B; I]ᵀ M̄ [B; I]
 (Eq. 31) and the velocity forces h (Eq. 35b) of
 :mod:`dynamics.elements.corotational_mass`; gravity: the conservative co-rotational
 potential of :mod:`dynamics.elements.corotational_gravity` (equal to the consistent
@@ -84,10 +86,6 @@ class Superelement(CorotationalMassElement):
     def __init__(self, nodes, data: SuperelementData, r_p, r_q, y_axis=None,
                  name: str | None = None):
         self.name = name or f"superelement {tuple(nodes)}"
-        if data.higher_order is not None:
-            raise ModelError(f"{self.name}: the file has a higher-order strain energy "
-                             "(/higher_order, schema 1.1), which this dynamics does not "
-                             "evaluate yet")
         R0 = place_frame(data, r_p, r_q, y_axis, self.name)
         super().__init__(nodes, data.l0, R0, second_order=False, n_eta=data.n_eta)
         self.data = data
@@ -139,3 +137,7 @@ class Superelement(CorotationalMassElement):
 
     def stiffness(self) -> np.ndarray:  # noqa: D102
         return self._S.copy()
+
+    def higher_order_terms(self):
+        """The file's cubic and quartic strain-energy terms (schema 1.1), or None."""
+        return self.data.higher_order

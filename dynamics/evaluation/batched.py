@@ -11,7 +11,9 @@ arrays fixed at set-up:
   (dense, n_g × n_q; the η̄ strains of superelements are the constant rows of I);
 * the stress vector s (σ = S (g − g0) on the elastic strains, μ on the constrained
   ones, −Q on loaded ones) gives the residual Dᵀ s, K0 = D_Eᵀ S_EE D_E and the
-  geometric part Σ_e Σ_i s_i ∂²g_i/∂x² (scattered with ``bincount``);
+  geometric part Σ_e Σ_i s_i ∂²g_i/∂x² (scattered with ``bincount``); the cubic and
+  quartic terms of superelements that have them add to σ and K0, one call per group
+  of elements sharing their terms (:mod:`dynamics.evaluation.higher_order`);
 * the constraint rows are the constrained rows of D;
 * beams and superelements form one inertia group (M, h, gravity, Eqs. 26-31, 35b).
 
@@ -33,6 +35,7 @@ from dynamics.elements.batched import strain_groups
 from dynamics.elements.batched_inertia import InertiaGroup, has_corotational_inertia
 from dynamics.elements.superelement import Superelement
 from dynamics.evaluation import FD_STEP, StrainTerms, central_jacobian
+from dynamics.evaluation.higher_order import HigherOrderGroups
 from dynamics.evaluation.strain_subset import StrainSubset
 from dynamics.model import StrainKind
 
@@ -109,6 +112,7 @@ class BatchedStrains:
                                         if kinds[i] is StrainKind.PRESCRIBED], int)
         self.load_rows = np.array([off[s.element] + s.strain for s in model.strain_loads], int)
         self.load_values = np.array([s.value for s in model.strain_loads], float)
+        self.higher = HigherOrderGroups(asm.higher, off)
 
     # ---------------------------------------------------------------- evaluation
     def kinematics(self, q: np.ndarray, angles: np.ndarray,
@@ -186,6 +190,8 @@ class BatchedStrains:
         s = np.zeros(self.n_g)
         if len(self.elastic):
             s[self.elastic] = self.S_EE @ (g[self.elastic] - self.g0[self.elastic])
+        if self.higher:
+            self.higher.add_stress(s, g - self.g0)
         s[self.constrained] += mu[self.con_rows]
         if len(self.load_rows):
             np.add.at(s, self.load_rows, -self.load_values * strain_load_factors)
@@ -199,11 +205,13 @@ class BatchedStrains:
         return c_strain
 
     def strain_energy(self, q: np.ndarray, angles: np.ndarray) -> float:
-        """½ (g − g0)_Eᵀ S_EE (g − g0)_E of all elements (Eq. 16)."""
+        """½ (g − g0)_Eᵀ S_EE (g − g0)_E of all elements (Eq. 16), plus higher-order terms."""
         if not len(self.elastic):
             return 0.0
-        dg = self.kinematics(q, angles, False).g[self.elastic] - self.g0[self.elastic]
-        return float(0.5 * dg @ (self.S_EE @ dg))
+        g = self.kinematics(q, angles, False).g
+        dg = g[self.elastic] - self.g0[self.elastic]
+        energy = float(0.5 * dg @ (self.S_EE @ dg))
+        return energy + self.higher.energy(g - self.g0) if self.higher else energy
 
     def hessian_sum(self, kin: Kinematics, s: np.ndarray) -> np.ndarray:
         """Σ_e Σ_i s_i ∂²g_i/∂x² assembled (n_q, n_q)."""
@@ -396,6 +404,8 @@ class BatchedEvaluator:
                 K0 = DE.T @ (st.S_EE @ DE)
             else:
                 K0 = np.zeros_like(G)
+            if st.higher:
+                K0 += st.higher.tangent(kin.D, kin.g - st.g0)
         return StrainTerms(kin.D.T @ s, K0, G, kin.D[st.constrained],
                            st.constraint_values(kin.g, loads.prescribed))
 

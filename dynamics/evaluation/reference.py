@@ -3,9 +3,10 @@
 The definition of every sum of :mod:`dynamics.evaluation`, written as it reads in the
 paper: per element e with coordinates x_e = q[dofs_e],
 
-    s_e = σ on the elastic strains (S_EE (g − g0)_E, Eq. 37), μ on the constrained ones,
-          −Q on the loaded ones;
-    residual += D_eᵀ s_e,   K0 += D_Eᵀ S_EE D_E,   geometric += Σ_i s_i ∂²g_i/∂x_e²,
+    s_e = σ on the elastic strains (S_EE (g − g0)_E, Eq. 37, plus ∂(U3 + U4)/∂e of
+          higher-order terms), μ on the constrained ones, −Q on the loaded ones;
+    residual += D_eᵀ s_e,   K0 += D_Eᵀ S_EE D_E (+ D_hᵀ ∂²(U3 + U4)/∂e² D_h),
+    geometric += Σ_i s_i ∂²g_i/∂x_e²,
     M += M_e (Eq. 31),      h += h_e (Eq. 35b).
 
 Velocity and gravity tangents are central differences of the element functions.
@@ -31,7 +32,7 @@ class ReferenceEvaluator:
         self.model = asm.model
         self.dofs = asm.dofs
         self.g0 = asm.g0
-        self.elastic, self.stiff = asm.elastic, asm.stiff
+        self.elastic, self.stiff, self.higher = asm.elastic, asm.stiff, asm.higher
         self.constrained, self.row_of = asm.constrained, asm.row_of
         self.strain_load_of = asm.strain_load_of
         self.angle_map = asm.angle_map
@@ -47,6 +48,9 @@ class ReferenceEvaluator:
         el = self.elastic[e]
         if len(el):
             s[el] = self.stiff[e] @ (g[el] - self.g0[e][el])
+        h = self.higher[e]
+        if h is not None:
+            s[h.strains] += h.terms.gradient(g[h.strains] - self.g0[e][h.strains])
         s[self.constrained[e]] += mu[self.row_of[e]]
         for i, k in self.strain_load_of[e]:
             s[i] -= self.model.strain_loads[k].value * loads.strain_loads[k]
@@ -85,6 +89,10 @@ class ReferenceEvaluator:
                 E = self.elastic[e]
                 if len(E):
                     K0[dd] += J[E].T @ self.stiff[e] @ J[E]
+                h = self.higher[e]
+                if h is not None:
+                    Jh = J[h.strains]
+                    K0[dd] += Jh.T @ h.terms.hessian(g[h.strains] - self.g0[e][h.strains]) @ Jh
             C[np.ix_(self.row_of[e] - self.n_norm, d)] = J[self.constrained[e]]
             p = self._constraint_values(e, g, loads, c, p)
         return StrainTerms(r, K0, G, C, c)
@@ -148,8 +156,12 @@ class ReferenceEvaluator:
         for e in range(len(self.elements)):
             E = self.elastic[e]
             if len(E):
-                dg = self._strains(e, q[self.dofs[e]], angles)[E] - self.g0[e][E]
+                g = self._strains(e, q[self.dofs[e]], angles)
+                dg = g[E] - self.g0[e][E]
                 energy += 0.5 * dg @ self.stiff[e] @ dg
+                h = self.higher[e]
+                if h is not None:
+                    energy += float(h.terms.energy(g[h.strains] - self.g0[e][h.strains]))
         return energy
 
     def gravity_potential(self, q, g) -> float:  # noqa: D102
