@@ -302,3 +302,60 @@ def test_free_transient_conserves_the_higher_order_energy():
     assert np.ptp(u - quad) > 0.1 * np.abs(u).max()         # the terms carry energy
     without = kinetic + quad
     assert np.ptp(without) > 20 * drifts[1] * np.abs(without).max()     # measured 50x
+
+
+# ------------------------------------------------------------- validity range
+MODEL = """
+[superelements.bar]
+file = "se.h5"
+
+[[nodes]]
+name = "root"
+position_m = [0, 0, 0]
+fix = "all"
+
+[[nodes]]
+name = "tip"
+position_m = [{L}, 0, 0]
+
+[[elements]]
+type = "superelement"
+name = "bar"
+nodes = ["root", "tip"]
+superelement = "bar"
+
+[[loads]]
+type = "force"
+node = "tip"
+force_N = [{force}, 0, 0]
+{analysis}
+"""
+STATIC = '[analysis]\ntype = "static"\nload_steps = 2\n'
+TRANSIENT = ('[analysis]\ntype = "transient"\nt_end_s = 8e-5\nh0_s = 5e-6\nrtol = 1e-3\n'
+             'atol = 1e-6\n')
+
+
+@pytest.mark.parametrize(("strain", "analysis", "warned"), [
+    (1.4, STATIC, False), (2.0, STATIC, True), (1.0, TRANSIENT, False),
+    (4.0, TRANSIENT, True)])
+def test_leaving_the_identification_range_is_flagged_once(tmp_path, capsys, strain, analysis,
+                                                         warned):
+    """ε1 = strain × range; beyond 1.5 × range one warning line names element, coordinate,
+    amplitude and range (a transient from rest under a step force overshoots to ~2 ε_static)."""
+    from dynamics.cli import main
+    from superelement.file import write
+
+    data, k, c, q = _axial(-1.5, 3.0)
+    write(tmp_path / "se.h5", data)
+    eps = strain * 2e-4 / (2.0 if analysis is TRANSIENT else 1.0)
+    force = k * eps + c * eps**2 / 2 + q * eps**3 / 6
+    path = tmp_path / "model.toml"
+    path.write_text(MODEL.format(L=L, force=force, analysis=analysis))
+    assert main([str(path), "-q"]) == 0
+    err = capsys.readouterr().err
+    if not warned:
+        assert err == ""
+        return
+    assert err.count("\n") == 1 and err.startswith("dynamics: warning: element 'bar': ")
+    assert "'elongation' reaches |e| = " in err and "times the range 0.0002" in err
+    assert "extrapolated" in err
