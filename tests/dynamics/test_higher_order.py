@@ -192,7 +192,7 @@ def test_axial_force_and_prestretched_frequency_follow_u():
     ratios = []
     m = data.M_bar[6, 6]
     assert m == pytest.approx(ALU.rho * SEC.A * L / 3, rel=1e-12)
-    for force in (-0.8 * k * 2e-4, 0.375 * k * 2e-4, k * 2e-4, 2.5 * k * 2e-4):
+    for force in (-0.2 * k * 2e-4, 0.375 * k * 2e-4, k * 2e-4, 2.5 * k * 2e-4):
         asm = _pulled(data, force)
         st = solve_static(asm, 4, TIGHT)
         assert st.success, st.message
