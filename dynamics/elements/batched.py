@@ -108,14 +108,18 @@ class BatchedDotProducts:
         return q, Q, (vals, jacs)
 
     def weighted_hessian(self, cache, W: np.ndarray) -> np.ndarray:
-        """Σ_k W_ek ∂²q_k/∂x² per element, (n, n_x, n_x)."""
+        """Σ_k W_ek ∂²q_k/∂x² per element, (n, n_x, n_x) (batched matrix products)."""
         vals, jacs = cache
-        cross = np.einsum("ek,ekix,ekiy->exy", W, jacs[:, self.pi], jacs[:, self.pj])
+        n, k = W.shape
+        Ji = (W[:, :, None, None] * jacs[:, self.pi]).reshape(n, 3 * k, self.n_x)
+        cross = Ji.transpose(0, 2, 1) @ jacs[:, self.pj].reshape(n, 3 * k, self.n_x)
         out = cross + cross.transpose(0, 2, 1)
-        partner = np.einsum("kv,ek,eki->evi", self.Ai, W, vals[:, self.pj]) \
-            + np.einsum("kv,ek,eki->evi", self.Aj, W, vals[:, self.pi])
-        blocks = np.einsum("evi,evijk->evjk", partner[:, self.body], self.H)
-        for m in range(len(self.body)):
+        partner = self.Ai.T @ (W[:, :, None] * vals[:, self.pj]) \
+            + self.Aj.T @ (W[:, :, None] * vals[:, self.pi])      # (n, n_v, 3)
+        nb = len(self.body)
+        blocks = (partner[:, self.body, None, :] @ self.H.reshape(n, nb, 3, 16))
+        blocks = blocks.reshape(n, nb, 4, 4)
+        for m in range(nb):
             idx = self.lam_index[m]
             out[:, idx[:, None], idx[None, :]] += blocks[:, m]
         return out
@@ -137,9 +141,10 @@ class GroupEvaluation:
         """Σ_i S_ei ∂²g_i/∂x² per element, (n, n_x, n_x) (cf. :func:`chain`)."""
         if self._map.hess is None:      # evaluated without: the map again, with
             self._map = self._group.scalar_map(self._q, True)
-        W = np.einsum("ei,eik->ek", S, self._map.grad)
-        outer = np.einsum("eka,ekl,elb->eab", self._Q,
-                          np.einsum("ei,eikl->ekl", S, self._map.hess), self._Q)
+        n, k = self._Q.shape[:2]
+        W = (S[:, None, :] @ self._map.grad)[:, 0]
+        Hs = (S[:, None, :] @ self._map.hess.reshape(n, S.shape[1], k * k)).reshape(n, k, k)
+        outer = self._Q.transpose(0, 2, 1) @ Hs @ self._Q
         return self._group.prims.weighted_hessian(self._cache, W) + outer
 
 
