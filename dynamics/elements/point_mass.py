@@ -39,6 +39,7 @@ class PointMass(Element):
             raise ModelError(f"point mass at node {node}: inertia must be a symmetric "
                              "positive semi-definite 3×3 matrix")
         self.inertia = J
+        self._rotational = bool(np.any(J))   # J = 0: the λ rows and columns are zero
 
     def strains(self, x):  # noqa: D102
         return np.zeros(0)
@@ -52,18 +53,24 @@ class PointMass(Element):
     def mass_matrix(self, x: np.ndarray) -> np.ndarray:  # noqa: D102
         M = np.zeros((7, 7))
         M[:3, :3] = self.mass * np.eye(3)
+        if not self._rotational:
+            return M
         Lb = lambda_bar_matrix(x[3:7])
         M[3:, 3:] = 4.0 * Lb.T @ self.inertia @ Lb
         return M
 
     def velocity_forces(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:  # noqa: D102
         h = np.zeros(7)
+        if not self._rotational:
+            return h
         omega = 2.0 * lambda_bar_matrix(x[3:7]) @ xd[3:7]
         h[3:] = 4.0 * lambda_bar_matrix(xd[3:7]).T @ self.inertia @ omega
         return h
 
     def kinetic_gradient(self, x: np.ndarray, xd: np.ndarray) -> np.ndarray:  # noqa: D102
         out = np.zeros(7)
+        if not self._rotational:
+            return out
         omega = 2.0 * lambda_bar_matrix(x[3:7]) @ xd[3:7]
         out[3:] = -2.0 * lambda_bar_matrix(xd[3:7]).T @ self.inertia @ omega
         return out
