@@ -11,6 +11,7 @@ invariance.
 
 import numpy as np
 import pytest
+import scipy.linalg
 import scipy.optimize
 from beam_superelement import beam_superelement, craig_bampton_bar
 from element_checks import random_unit_lambda, rigid_motion
@@ -205,6 +206,28 @@ def test_axial_force_and_prestretched_frequency_follow_u():
         assert res.eigenvalues[axial] == pytest.approx(stiffness / m, rel=1e-9)
         ratios.append(stiffness / k)
     assert min(ratios) < 0.7 and max(ratios) > 1.5      # far from the quadratic energy's k/m
+
+
+def test_stress_stiffening_uses_the_higher_order_stress():
+    """Lateral modes of the pre-stretched clamped element: K = Dᵀ S D + (σ1 / l) e_v e_vᵀ with
+    σ1 = U'(ε0) = F (not k ε0), D = ∂(ε5, ε6)/∂(v, θ) = [[l0/l, 0], [−l0/l, l0]] at l = l0 + ε0,
+    M the (u_Y^q, φ_Z^q) block of M̄: the in-plane eigenvalues by hand, to 1e-9."""
+    data, k, _, _ = _axial(-1.5, 3.0)
+    force = 2.5 * k * 2e-4
+    asm = _pulled(data, force)
+    st = solve_static(asm, 4, TIGHT)
+    eps = st.final_q[7] - L
+    res = solve_eigen(asm, st.final_q, st.final_mu, 1.0)
+    length = L + eps
+    D = np.array([[L / length, 0.0], [-L / length, L]])
+    M = data.M_bar[np.ix_([7, 11], [7, 11])]
+    expected = []
+    for sigma1 in (force, k * eps):
+        K = D.T @ data.S[np.ix_([4, 5], [4, 5])] @ D + np.diag([sigma1 / length, 0.0])
+        expected.append(scipy.linalg.eigh(K, M, eigvals_only=True))
+    for lam in expected[0]:
+        assert np.min(np.abs(res.eigenvalues / lam - 1)) < 1e-9
+    assert np.min(np.abs(res.eigenvalues / expected[1][0] - 1)) > 0.1   # σ1 = k ε0: 24 % off
 
 
 def _planar_tip_rotation(S, q6, moment, l0):
