@@ -176,7 +176,8 @@ def summary(result) -> dict:
              "timings_s": result.timings,
              "normal_frequencies_hz": [float(f) for f in d.normal_frequencies_hz],
              "checks": result.checks, "solver": d.provenance.get("solver", {}),
-             "warping": d.provenance.get("warping", {})}
+             "warping": d.provenance.get("warping", {}),
+             "quadrature": d.provenance.get("quadrature", {})}
     faces = getattr(result, "faces", None)
     if faces:
         found["interfaces"] = {side: dataclasses.asdict(r) for side, r in faces.items()}

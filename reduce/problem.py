@@ -3,8 +3,9 @@
 :func:`build_problem` locates the interfaces, fixes the boundary nodes and the
 local frame (Sect. 2.1.1), moves the mesh coordinates to the local frame (origin at
 p, axes ēX, ēY, ēZ; so every displacement component below is a local one), and
-assembles K̄_FEM and M̄_FEM (once each) and derives their copies with both interfaces
-clamped (:func:`reduce.operators.clamped`).
+assembles K̄_FEM and M̄_FEM (once each, with the quadrature degrees of
+:func:`reduce.quadrature.choose`: exact for straight-sided cells) and derives their
+copies with both interfaces clamped (:func:`reduce.operators.clamped`).
 :meth:`Problem.destroy` gives the caller's mesh its coordinates back (bit for bit), and
 so does a failure inside :func:`build_problem`.
 """
@@ -19,7 +20,7 @@ from petsc4py import PETSc
 import dolfinx
 import numpy as np
 
-from reduce import operators
+from reduce import operators, quadrature
 from reduce.frame import local_frame
 from reduce.interfaces import Interface, check_separate, locate_interface
 from reduce.mesh import ComponentMesh
@@ -60,6 +61,8 @@ class Problem:
         dofs: side -> InterfaceDofs.
         l0, R0, r_p, r_q: reference length, initial orientation, boundary nodes (global).
         coefficients: material fields, volume and mass.
+        quadrature: the quadrature degrees K and M were assembled with, and why
+            (:mod:`reduce.quadrature`).
         global_x: the caller's mesh coordinates, restored by :meth:`destroy`.
     """
 
@@ -76,6 +79,7 @@ class Problem:
     r_p: np.ndarray
     r_q: np.ndarray
     coefficients: operators.Coefficients
+    quadrature: quadrature.Quadrature
     global_x: np.ndarray = field(repr=False)
 
     @property
@@ -131,8 +135,10 @@ def build_problem(cmesh: ComponentMesh, spec: Spec) -> Problem:
         V = dolfinx.fem.functionspace(mesh, ("Lagrange", spec.mesh.degree, (3,)))
         dofs = {s: _interface_dofs(V, i.facets) for s, i in local.items()}
         _check_mode_count(spec.modes.normal, V, dofs, spec.origin)
-        K = operators.assemble(operators.stiffness_form(V, coeffs))
-        M = operators.assemble(operators.mass_form(V, coeffs))
+        forms = operators.stiffness_form(V, coeffs), operators.mass_form(V, coeffs)
+        quad = quadrature.choose(mesh, spec.mesh.degree, *forms)
+        K = operators.assemble(quadrature.with_degree(forms[0], quad.K))
+        M = operators.assemble(quadrature.with_degree(forms[1], quad.M))
         clamped = np.concatenate([dofs["p"].dofs, dofs["q"].dofs])
         matrices = {"K": K, "M": M, "K_clamped": operators.clamped(K, clamped, 1.0),
                     "M_clamped": operators.clamped(M, clamped, 0.0)}
@@ -141,7 +147,7 @@ def build_problem(cmesh: ComponentMesh, spec: Spec) -> Problem:
         raise
     return Problem(cmesh=cmesh, V=V, **matrices, interfaces=local, dofs=dofs, l0=l0, R0=R0,
                    r_p=np.asarray(r_p), r_q=np.asarray(r_q), coefficients=coeffs,
-                   global_x=global_x)
+                   quadrature=quad, global_x=global_x)
 
 
 def _check_mode_count(n: int, V: dolfinx.fem.FunctionSpace, dofs: dict, origin: str) -> None:

@@ -407,6 +407,7 @@ def _provenance(problem: Problem, spec: Spec, extra: dict, found: dict) -> dict:
         "spec": spec.text, "mesh": problem.cmesh.source,
         "element": f"{spec.mesh.element} {cell_type_name(mesh)}",
         "n_dofs": problem.n_dofs, "n_cells": mesh.topology.index_map(3).size_global,
+        "quadrature": problem.quadrature.record(),
         "materials": [{"group": m.group, "E": m.E, "nu": m.nu, "rho": m.rho}
                       for m in spec.materials],
         "frame_y_axis": "user" if spec.frame.y_axis is not None else

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from reduce_fixtures import box_mesh, gmsh_box, spec_dict
 
-from reduce import operators
+from reduce import operators, quadrature
 from reduce.problem import build_problem
 from reduce.spec import spec_from_dict
 
@@ -52,6 +52,7 @@ def check_clamped_equal_bc_assembly(cmesh) -> dict:
         for name, form, diagonal in (
                 ("K", operators.stiffness_form(problem.V, problem.coefficients), 1.0),
                 ("M", operators.mass_form(problem.V, problem.coefficients), 0.0)):
+            form = quadrature.with_degree(form, getattr(problem.quadrature, name))
             ref = _bc_assembled(problem, form, diagonal)
             found[name] = _csr_differences(getattr(problem, f"{name}_clamped"), ref)
             clamped = problem.clamped_dofs + ref.getOwnershipRange()[0]
