@@ -45,6 +45,7 @@ from reduce.output import ModeShapes
 from reduce.problem import Problem, build_problem
 from reduce.quality import check_mesh
 from reduce.spec import Spec, load_spec, spec_from_dict
+from reduce.spec.settings import BLR_VARIANTS
 from superelement.errors import CheckError, LinearDependenceError, NumericalError, SpecError
 from superelement.file import MU_E_INDEX, MU_NAMES, SuperelementData
 
@@ -206,20 +207,17 @@ def _load_mesh(spec: Spec, comm: MPI.Comm) -> ComponentMesh:
 def _reduce(problem: Problem, spec: Spec, stages: _Stages, keep_basis: bool,
             mode_shapes: bool, prescribed: tuple[PrescribedTrace, ...] = ()) -> Reduction:
     count0 = solvers.factorization_count()
-    blr = solvers.choose_blr(spec.solver.blr, problem.n_dofs)
     _check_scale(problem, spec)
-    with _numerical("factorization of the clamped stiffness"):
-        factor = Factor(solvers.make_cholesky_ksp(problem.K_clamped, blr=blr,
-                                                  blr_tolerance=spec.solver.blr_tolerance),
-                        approximate=blr)
-    stages.done("factorization")
-    try:
-        settings = solvers.factor_settings(factor.ksp)
-        with _numerical("component modes (solves with the clamped factor)"):
-            basis, names, kinds, extra = _modes(problem, spec, factor, stages, prescribed)
-        extra["factor"], extra["passes"]["all"] = settings, factor.stats()
-    finally:
-        factor.destroy()
+    with _scratch(spec, problem.comm) as ooc_dir:
+        factor, ooc = _factorize(problem, spec, ooc_dir)
+        stages.done("factorization")
+        try:
+            settings = solvers.factor_settings(factor.ksp) | {"out_of_core_files": ooc}
+            with _numerical("component modes (solves with the clamped factor)"):
+                basis, names, kinds, extra = _modes(problem, spec, factor, stages, prescribed)
+            extra["factor"], extra["passes"]["all"] = settings, factor.stats()
+        finally:
+            factor.destroy()
     factorizations = problem.comm.allreduce(solvers.factorization_count() - count0,
                                             op=MPI.MAX)
     K_hat, M_bar, S_bar, found = _project(problem, basis, names)
@@ -235,6 +233,30 @@ def _reduce(problem: Problem, spec: Spec, stages: _Stages, keep_basis: bool,
                      points=_owned_points(problem) if keep_basis else None,
                      shapes=ModeShapes(problem.V, basis, tuple(names), problem.R0)
                      if mode_shapes else None)
+
+
+def _scratch(spec: Spec, comm: MPI.Comm):
+    """The out-of-core folder of the run (a fresh one, removed after), or None in core."""
+    if not spec.solver.out_of_core:
+        return contextlib.nullcontext(None)
+    return solvers.out_of_core_folder(spec.solver.out_of_core_dir, comm)
+
+
+def _factorize(problem: Problem, spec: Spec, ooc_dir: Path | None) -> tuple[Factor, dict]:
+    """The clamped factor with the spec's MUMPS settings, and its out-of-core files."""
+    sv = spec.solver
+    blr = solvers.choose_blr(sv.blr, problem.n_dofs)
+    memory = {"compress_contribution_blocks": sv.compress_contribution_blocks,
+              "blr_variant": BLR_VARIANTS[sv.blr_variant], "memory_limit_mb": sv.memory_limit_mb}
+    with _numerical("factorization of the clamped stiffness"):
+        ksp = solvers.make_cholesky_ksp(problem.K_clamped, blr=blr,
+                                        blr_tolerance=sv.blr_tolerance,
+                                        out_of_core_dir=ooc_dir, memory=memory)
+    ooc = {}
+    if ooc_dir is not None:
+        count, size = solvers.out_of_core_files(ooc_dir, problem.K_clamped.getComm())
+        ooc = {"folder": str(ooc_dir), "files": count, "mb": size / 2**20}
+    return Factor(ksp, approximate=blr), ooc
 
 
 #: Largest admissible entry of the assembled stiffness: the factorisation and the checks
@@ -262,13 +284,26 @@ def _numerical(stage: str):
         raise NumericalError(f"{stage}: {petsc_reason(exc)}") from None
 
 
+#: What to change for the MUMPS errors a setting of ``[solver]`` can cause or cure.
+MUMPS_HINTS = {
+    -9: "the workspace estimate was too small: add -reduce_clamped_mat_mumps_icntl_14 60",
+    -13: "an allocation failed (out of memory): try solver.out_of_core = true, solver.blr",
+    -19: "solver.memory_limit_mb is below what the factorisation needs (MUMPS's estimate "
+         "is INFOG(16) MB per rank; 0: no limit)",
+    -90: "an out-of-core file could not be written: is solver.out_of_core_dir full?",
+}
+
+
 def petsc_reason(exc: Exception) -> str:
     """One line for a PETSc error: the MUMPS INFOG(1)/INFO(2) codes when MUMPS failed."""
     text = " ".join(str(exc).split())
-    found = re.search(r"MUMPS error in (\w+): (INFOG\(1\)=-?\d+, INFO\(2\)=-?\d+)", text)
+    found = re.search(r"MUMPS error in ([\w ]+?): (INFOG\(1\)=(-?\d+), INFO\(2\)=-?\d+)",
+                      text)
     if found:
+        hint = MUMPS_HINTS.get(int(found.group(3)))
         return (f"MUMPS failed in the {found.group(1)} phase with {found.group(2)} (MUMPS "
-                f"users' guide, 'Error and warning diagnostics')")
+                f"users' guide, 'Error and warning diagnostics')" + (f"; {hint}" if hint
+                                                                     else ""))
     code = getattr(exc, "ierr", None)
     return f"PETSc error code {code}" if code is not None else text[:200]
 
@@ -425,6 +460,10 @@ def _solver_record(spec: Spec, extra: dict) -> dict:
     sv = spec.solver
     return {"blr": sv.blr, "blr_applied": extra["factor"]["ICNTL(35)"] != 0,
             "blr_auto_dofs": solvers.BLR_AUTO_DOFS, "blr_tolerance": sv.blr_tolerance,
+            "blr_variant": sv.blr_variant,
+            "compress_contribution_blocks": sv.compress_contribution_blocks,
+            "out_of_core": sv.out_of_core, "out_of_core_dir": None if sv.out_of_core_dir is None
+            else str(sv.out_of_core_dir), "memory_limit_mb": sv.memory_limit_mb,
             "eigen_tolerance": sv.eigen_tolerance, "eigen_method": sv.eigen_method,
             "warping_rtol": sv.warping_rtol, "warping_coarse_degree": sv.warping_coarse_degree,
             "warping_layer": sv.warping_layer,

@@ -29,6 +29,11 @@ request is reported by the same check.
 
 from __future__ import annotations
 
+import contextlib
+import shutil
+import tempfile
+from pathlib import Path
+
 from petsc4py import PETSc
 from slepc4py import SLEPc
 
@@ -36,7 +41,7 @@ import numpy as np
 
 from reduce import linalg
 from solidfe.solvers import check_settings, configure_direct, eigenpairs, shift_invert
-from superelement.errors import ConvergenceError
+from superelement.errors import CheckError, ConvergenceError, SpecError
 
 #: MUMPS orderings by their ICNTL(7) / INFOG(7) number.
 ORDERINGS = {0: "AMD", 1: "user", 2: "AMF", 3: "SCOTCH", 4: "PORD", 5: "METIS", 6: "QAMD",
@@ -45,9 +50,19 @@ ORDERINGS = {0: "AMD", 1: "user", 2: "AMF", 3: "SCOTCH", 4: "PORD", 5: "METIS", 
 #: here, AMD is 3x slower and needs 1.8x the memory).
 ORDERING = 5
 #: The MUMPS controls recorded with every factorisation, requested or not: ICNTL(7)
-#: ordering, (14) workspace increase, (24) null-pivot detection, (35) BLR, (36) BLR
-#: variant, (37) compression of the contribution blocks; CNTL(7) the BLR dropping parameter.
-RECORDED_ICNTL = (7, 14, 24, 35, 36, 37)
+#: ordering, (14) workspace increase, (22) out-of-core factor, (23) working-memory limit
+#: per rank [MB], (24) null-pivot detection, (35) BLR, (36) BLR variant, (37) compression
+#: of the contribution blocks; CNTL(7) the BLR dropping parameter.
+RECORDED_ICNTL = (7, 14, 22, 23, 24, 35, 36, 37)
+#: MUMPS's memory figures recorded with every factorisation [MB]: INFOG(16)/(17) the
+#: analysis' estimate for an in-core full-rank factorisation (largest rank / all ranks),
+#: (26)/(27) out of core, (36)/(37) in-core BLR, (38)/(39) out-of-core BLR; (21)/(22) what
+#: the factorisation used.
+RECORDED_MEMORY = {16: "estimate_in_core_max", 17: "estimate_in_core_sum",
+                   26: "estimate_out_of_core_max", 27: "estimate_out_of_core_sum",
+                   36: "estimate_blr_in_core_max", 37: "estimate_blr_in_core_sum",
+                   38: "estimate_blr_out_of_core_max", 39: "estimate_blr_out_of_core_sum",
+                   21: "used_max", 22: "used_sum"}
 RECORDED_CNTL = (7,)
 
 
@@ -65,31 +80,49 @@ def choose_blr(setting: bool | str, n_dofs: int) -> bool:
     return bool(setting)
 
 
-def mumps_controls(*, blr: bool = False, blr_tolerance: float = 1e-8) -> tuple[dict, dict]:
-    """The ICNTL and CNTL entries the project requests (METIS; BLR with its tolerance)."""
+def mumps_controls(*, blr: bool = False, blr_tolerance: float = 1e-8,
+                   out_of_core: bool = False, compress_contribution_blocks: bool = False,
+                   blr_variant: int = 0, memory_limit_mb: int = 0) -> tuple[dict, dict]:
+    """The ICNTL and CNTL entries the project requests.
+
+    METIS; BLR with its tolerance, variant and (optionally) compressed contribution
+    blocks; the factor out of core; a working-memory limit.  The BLR settings are
+    requested only with BLR (MUMPS ignores them otherwise).
+    """
     icntl, cntl = {7: ORDERING}, {}
     if blr:
-        icntl[35] = 1
+        icntl |= {35: 1, 36: int(blr_variant), 37: int(compress_contribution_blocks)}
         cntl[7] = float(blr_tolerance)
+    if out_of_core:
+        icntl[22] = 1
+    if memory_limit_mb:
+        icntl[23] = int(memory_limit_mb)
     return icntl, cntl
 
 
 def make_cholesky_ksp(A: PETSc.Mat, *, prefix: str = "reduce_clamped_", blr: bool = False,
                       blr_tolerance: float = 1e-8, icntl: dict | None = None,
-                      cntl: dict | None = None) -> PETSc.KSP:
+                      cntl: dict | None = None, out_of_core_dir: Path | None = None,
+                      memory: dict | None = None) -> PETSc.KSP:
     """A KSP applying a MUMPS Cholesky factorisation of the SPD matrix ``A``, computed here.
 
-    The controls of :func:`mumps_controls` (and ``icntl``/``cntl``, e.g. ``{14: 40}``)
-    are set on the factor matrix before the factorisation and read back after it.
+    The controls of :func:`mumps_controls` (``memory``: its keyword arguments other than
+    the BLR switch and tolerance; and ``icntl``/``cntl``, e.g. ``{14: 40}``) are set on
+    the factor matrix before the factorisation and read back after it.  With
+    ``out_of_core_dir`` the factor goes to disk there (ICNTL(22) = 1 and PETSc's
+    ``mat_mumps_ooc_tmpdir``, which MUMPS reads at set-up); that MUMPS wrote its files
+    there is checked.
 
     Raises:
-        CheckError: a requested control or ordering is not the one MUMPS used.
+        CheckError: a requested control or ordering is not the one MUMPS used, or the
+            out-of-core factor is not in ``out_of_core_dir``.
     """
     A.setOption(PETSc.Mat.Option.SPD, True)
     ksp = PETSc.KSP().create(A.getComm())
     ksp.setOperators(A)
     configure_direct(ksp, prefix)
-    want_i, want_c = mumps_controls(blr=blr, blr_tolerance=blr_tolerance)
+    want_i, want_c = mumps_controls(blr=blr, blr_tolerance=blr_tolerance,
+                                    out_of_core=out_of_core_dir is not None, **(memory or {}))
     want_i |= icntl or {}
     want_c |= cntl or {}
     pc = ksp.getPC()
@@ -99,9 +132,61 @@ def make_cholesky_ksp(A: PETSc.Mat, *, prefix: str = "reduce_clamped_", blr: boo
         F.setMumpsIcntl(i, value)
     for i, value in want_c.items():
         F.setMumpsCntl(i, value)
-    ksp.setUp()
+    key = f"{prefix}mat_mumps_ooc_tmpdir"
+    if out_of_core_dir is not None:
+        PETSc.Options()[key] = str(out_of_core_dir)
+    try:
+        ksp.setUp()
+    finally:
+        if out_of_core_dir is not None:
+            PETSc.Options().delValue(f"-{key}")
     check_controls(ksp, want_i, want_c, prefix)
+    if out_of_core_dir is not None and not out_of_core_files(out_of_core_dir, A.getComm())[0]:
+        raise CheckError(f"solver {prefix}: ICNTL(22) = 1 but MUMPS wrote no factor file in "
+                         f"{out_of_core_dir}; the out-of-core folder did not take effect")
     return ksp
+
+
+@contextlib.contextmanager
+def out_of_core_folder(base: Path | None, comm):
+    """A fresh folder for MUMPS's out-of-core files in ``base``, removed afterwards.
+
+    ``base`` None: the system's temporary folder (``tempfile.gettempdir()``, i.e.
+    ``TMPDIR``).  Made by rank 0 and shared (every rank writes its files into it); after
+    a normal exit the ranks meet before rank 0 removes it with its contents, after an
+    error or an interrupt rank 0 removes it at once.  ``comm`` is an mpi4py communicator.
+
+    Raises:
+        SpecError: the folder cannot be created in ``base``.
+    """
+    path = error = None
+    if comm.rank == 0:
+        try:
+            path = tempfile.mkdtemp(prefix="reduce-ooc-", dir=base)
+        except OSError as exc:
+            error = (f"solver.out_of_core_dir: cannot create a folder in "
+                     f"{base or tempfile.gettempdir()}: {exc.strerror or exc}")
+    path, error = comm.bcast((path, error), root=0)
+    if error:
+        raise SpecError(error)
+    try:
+        yield Path(path)
+    except BaseException:
+        if comm.rank == 0:
+            shutil.rmtree(path, ignore_errors=True)
+        raise
+    comm.Barrier()
+    if comm.rank == 0:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+def out_of_core_files(folder: Path, comm) -> tuple[int, int]:
+    """(number of files, bytes) in ``folder``, counted on rank 0 (collective)."""
+    found = None
+    if comm.getRank() == 0:
+        files = [f for f in Path(folder).iterdir() if f.is_file()]
+        found = (len(files), sum(f.stat().st_size for f in files))
+    return comm.tompi4py().bcast(found, root=0)
 
 
 def check_controls(ksp: PETSc.KSP, icntl: dict, cntl: dict, prefix: str = "") -> None:
@@ -126,9 +211,9 @@ def factor_settings(ksp: PETSc.KSP) -> dict:
 
     ICNTL/CNTL as MUMPS holds them, the ordering it used (INFOG(7)), the factor
     entries in full rank and after BLR compression (INFOG(29), INFOG(35)), the
-    estimated full-rank flops (RINFOG(3)) and the factorisation memory over all ranks
-    [MB] (INFOG(22)).  (This MUMPS build reports 0 for the BLR flops, RINFOG(14), so
-    they are not recorded.)
+    estimated full-rank flops (RINFOG(3)), the factorisation memory over all ranks
+    [MB] (INFOG(22)) and MUMPS's memory estimates (:data:`RECORDED_MEMORY`).  (This
+    MUMPS build reports 0 for the BLR flops, RINFOG(14), so they are not recorded.)
     """
     pc = ksp.getPC()
     F = pc.getFactorMatrix()
@@ -142,7 +227,9 @@ def factor_settings(ksp: PETSc.KSP) -> dict:
               "INFOG(29)_factor_entries": full, "INFOG(35)_factor_entries_blr": blr,
               "blr_compression": blr / full if full > 0 else 1.0,
               "RINFOG(3)_flops": float(F.getMumpsRinfog(3)),
-              "INFOG(22)_factor_memory_mb": int(F.getMumpsInfog(22))}
+              "INFOG(22)_factor_memory_mb": int(F.getMumpsInfog(22)),
+              "memory_mb": {f"INFOG({i})_{name}": int(F.getMumpsInfog(i))
+                            for i, name in RECORDED_MEMORY.items()}}
     return found
 
 

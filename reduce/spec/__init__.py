@@ -102,6 +102,6 @@ def spec_from_dict(data: dict, base_dir: str | Path = ".", text: str = "",
     spec = Spec(mesh=mesh, materials=read_materials(top, cad), interfaces=interfaces,
                 frame=read_frame(top.table("frame")), modes=read_modes(top.table("modes")),
                 output=read_output(top.table("output"), base),
-                solver=read_solver(top.table("solver")), text=text, origin=str(origin))
+                solver=read_solver(top.table("solver"), base), text=text, origin=str(origin))
     top.done()
     return spec

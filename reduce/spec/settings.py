@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,6 +11,11 @@ from superelement.tomlkit import Table, elastic
 
 #: The eigensolvers of the fixed-interface normal modes (reduce.modes.normal).
 EIGEN_METHODS = ("block-lanczos", "krylov-schur")
+#: MUMPS's BLR variants by ICNTL(36): factor–update–solve–compress, or compress earlier.
+BLR_VARIANTS = {"UFSC": 0, "UCFS": 1}
+#: Longest out-of-core folder path: MUMPS keeps 255 characters of it, and its file names
+#: and the run's own subfolder are added.
+OOC_DIR_MAX = 200
 
 
 @dataclass(frozen=True)
@@ -64,6 +70,14 @@ class SolverSpec:
     ``warping_coarse_degree``: degree of its polynomial deflation space (−1: none);
     ``warping_layer``: thickness of the layer whose Schur complement preconditions it, over
     the interface's radius of gyration (0: Jacobi; :mod:`reduce.modes.interface_layer`).
+
+    Memory of the factorisation (very large models; :func:`reduce.solvers.mumps_controls`):
+    ``out_of_core``: MUMPS writes the factor to disk, ICNTL(22) = 1, in a subfolder of
+    ``out_of_core_dir`` made for the run and removed after it (None: the system's
+    temporary folder, ``tempfile.gettempdir()``); ``compress_contribution_blocks``: BLR
+    compression of the contribution blocks as well, ICNTL(37) = 1; ``blr_variant``:
+    "UFSC" or "UCFS", ICNTL(36); ``memory_limit_mb``: the working memory MUMPS may
+    allocate per rank, ICNTL(23) (0: its own estimate).
     """
 
     blr: bool | str = "auto"
@@ -74,6 +88,11 @@ class SolverSpec:
     warping_max_it: int = 5000
     warping_coarse_degree: int = 4
     warping_layer: float = 1.0
+    out_of_core: bool = False
+    out_of_core_dir: Path | None = None
+    compress_contribution_blocks: bool = False
+    blr_variant: str = "UFSC"
+    memory_limit_mb: int = 0
 
 
 def read_materials(top: Table, cad: bool) -> tuple[MaterialSpec, ...]:
@@ -139,10 +158,44 @@ def _blr(t: Table) -> bool | str:
     return value
 
 
-def read_solver(t: Table) -> SolverSpec:
-    """``[solver]``."""
+def _ooc_dir(t: Table, base: Path) -> Path | None:
+    """``solver.out_of_core_dir``: an existing folder this process can write in."""
+    path = t.file("out_of_core_dir", base, None)
+    if path is None:
+        return None
+    value = t.get("out_of_core_dir")
+    if not path.is_dir():
+        t.bad("out_of_core_dir", "be an existing folder (MUMPS writes the factor there)",
+              value)
+    if not os.access(path, os.W_OK | os.X_OK):
+        t.bad("out_of_core_dir", "be a folder this user can write in", value)
+    if len(os.fsencode(path)) > OOC_DIR_MAX:
+        t.bad("out_of_core_dir", f"be a path of at most {OOC_DIR_MAX} bytes (MUMPS keeps 255 "
+              "with its file names)", value)
+    return path
+
+
+def _memory(t: Table, blr) -> dict:
+    """The memory keys of ``[solver]``, and the combinations that would be ignored."""
+    found = {"out_of_core": t.boolean("out_of_core", False),
+             "compress_contribution_blocks": t.boolean("compress_contribution_blocks", False),
+             "blr_variant": t.choice("blr_variant", tuple(BLR_VARIANTS), "UFSC"),
+             "memory_limit_mb": t.integer("memory_limit_mb", 0, minimum=0)}
+    if "out_of_core_dir" in t and not found["out_of_core"]:
+        t.fail("solver.out_of_core_dir needs out_of_core = true (the factor stays in memory "
+               "otherwise)")
+    for key in ("compress_contribution_blocks", "blr_variant"):
+        if key in t and blr is False:
+            t.fail(f'solver.{key} is a block low-rank setting: it needs blr = true or "auto"')
+    return found
+
+
+def read_solver(t: Table, base: Path = Path(".")) -> SolverSpec:
+    """``[solver]``; a relative ``out_of_core_dir`` is relative to ``base``."""
+    blr = _blr(t)
+    memory = _memory(t, blr)
     spec = SolverSpec(
-        blr=_blr(t),
+        blr=blr,
         blr_tolerance=t.number("blr_tolerance", 1e-8, positive=True),
         eigen_tolerance=t.number("eigen_tolerance", 1e-10, positive=True),
         eigen_method=t.choice("eigen_method", EIGEN_METHODS, "block-lanczos"),
@@ -150,6 +203,7 @@ def read_solver(t: Table) -> SolverSpec:
         warping_max_it=t.integer("warping_max_it", 5000, minimum=1),
         warping_coarse_degree=t.integer("warping_coarse_degree", 4, minimum=-1, maximum=10),
         warping_layer=t.number("warping_layer", 1.0, check=(lambda v: 0 <= v <= 100,
-                                                            "lie in [0, 100]")))
+                                                            "lie in [0, 100]")),
+        out_of_core_dir=_ooc_dir(t, base) if memory["out_of_core"] else None, **memory)
     t.done()
     return spec
