@@ -82,6 +82,7 @@ blr = {blr}
 blr_tolerance = {blr_tolerance}
 warping_coarse_degree = {degree}
 {layer}eigen_method = "{method}"
+{extra}
 
 [output]
 file = "se.h5"
@@ -138,6 +139,7 @@ def worker(spec_path: str) -> None:
             "peak_rss_mb_per_rank": rss, "peak_rss_mb_total": sum(rss),
             "warping": r.data.provenance["warping"],
             "solver": r.data.provenance["solver"],
+            "quadrature": r.data.provenance.get("quadrature", {}),
             "factorizations": r.checks["factorizations"],
             "frequencies_hz": r.frequencies_hz.tolist(),
             "S_bar": r.S_bar.tolist(), "M_bar": r.M_bar.tolist(),
@@ -168,12 +170,14 @@ def export(rev: str, into: Path) -> Path:
 
 def run_case(size: float, ranks: int, normal: int, blr: str, blr_tolerance: float = 1e-8,
              degree: int = 4, method: str = "block-lanczos", *, layer: float | None = None,
-             code: tuple[Path, str] | None = None, keep: Path | None = None) -> dict:
+             code: tuple[Path, str] | None = None, keep: Path | None = None,
+             extra: str = "") -> dict:
     """One reduction in a fresh process; its JSON line with the load averages around it.
 
     ``code``: (folder, commit) of the code to run (default: this checkout's);
     ``keep``: copy the superelement file there; ``layer``: solver.warping_layer (None:
-    not in the spec, the code's default; older commits do not know the key).
+    not in the spec, the code's default; older commits do not know the key); ``extra``:
+    more ``[solver]`` lines (``bench/bench_memory.py``).
     """
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
@@ -182,7 +186,7 @@ def run_case(size: float, ranks: int, normal: int, blr: str, blr_tolerance: floa
         spec.write_text(SPEC.format(size=size, normal=normal, blr=blr_value,
                                     blr_tolerance=blr_tolerance, degree=degree, method=method,
                                     layer="" if layer is None else
-                                    f"warping_layer = {layer}\n"))
+                                    f"warping_layer = {layer}\n", extra=extra))
         cmd = [sys.executable, __file__, "--worker", str(spec)]
         if ranks > 1:
             cmd = [str(Path(sys.executable).parent / "mpiexec"), "-n", str(ranks), *cmd]
@@ -202,7 +206,8 @@ def run_case(size: float, ranks: int, normal: int, blr: str, blr_tolerance: floa
             shutil.copyfile(Path(tmp) / "se.h5", keep)
         return {"element_size": size, "normal": normal, "blr": blr,
                 "blr_tolerance": blr_tolerance, "coarse_degree": degree, "warping_layer": layer,
-                "eigen_method": method, "commit": code[1] if code else _commit(),
+                "eigen_method": method, "extra": extra,
+                "commit": code[1] if code else _commit(),
                 "load_before": load_before, "load_after": os.getloadavg(),
                 "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                 **line}
