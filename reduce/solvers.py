@@ -135,8 +135,13 @@ def make_cholesky_ksp(A: PETSc.Mat, *, prefix: str = "reduce_clamped_", blr: boo
     key = f"{prefix}mat_mumps_ooc_tmpdir"
     if out_of_core_dir is not None:
         PETSc.Options()[key] = str(out_of_core_dir)
+    begun = factorization_count()
     try:
         ksp.setUp()
+    except PETSc.Error:
+        if factorization_count() > begun:  # a failed factorisation leaves its log event
+            PETSc.Log.Event("MatCholFctrNum").end()  # open: later ones would not count
+        raise
     finally:
         if out_of_core_dir is not None:
             PETSc.Options().delValue(f"-{key}")

@@ -108,6 +108,11 @@ def test_memory_limit_is_applied_and_a_too_small_one_fails(box, in_core):
     _same(r, in_core, 1e-15)
     with pytest.raises(NumericalError, match="memory_limit_mb is below"):
         _reduce(box, memory_limit_mb=max(need // 10, 1))
+    # the failed factorisation does not break the factorisation count of the next run in
+    # the same process (a batch): PETSc's log event it left open is closed
+    again = _reduce(box)
+    assert again.checks["factorizations"] == 1
+    _same(again, in_core, 1e-15)
 
 
 @pytest.mark.parametrize("solver, message", [
