@@ -138,12 +138,13 @@ class Assembly:
     # ----------------------------------------------------------------------- set-up
     def _setup_strains(self) -> None:
         self.elastic, self.stiff, self.constrained, self.higher = [], [], [], []
+        restricted: dict = {}
         for entry in self.model.elements:
             kinds = entry.kinds
             el = np.array([i for i, k in enumerate(kinds) if k is StrainKind.ELASTIC], int)
             S = entry.element.stiffness()
             self.elastic.append(el)
-            self.higher.append(elastic_terms(entry.element, el))
+            self.higher.append(elastic_terms(entry.element, el, restricted))
             self.stiff.append(np.asarray(S)[np.ix_(el, el)] if len(el) else np.zeros((0, 0)))
             self.constrained.append(np.array(
                 [i for i, k in enumerate(kinds)

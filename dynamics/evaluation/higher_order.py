@@ -41,8 +41,13 @@ class ElasticHigherOrder:
     terms: HigherOrderTerms
 
 
-def elastic_terms(element, elastic: np.ndarray) -> ElasticHigherOrder | None:
-    """The element's higher-order terms restricted to its elastic strains, or None."""
+def elastic_terms(element, elastic: np.ndarray, cache: dict | None = None
+                  ) -> ElasticHigherOrder | None:
+    """The element's higher-order terms restricted to its elastic strains, or None.
+
+    ``cache`` (one dict per assembly) returns the same restricted terms for elements of
+    one file with the same elastic strains, so that they form one batched group.
+    """
     method = getattr(element, "higher_order_terms", None)
     terms = None if method is None else method()
     if terms is None:
@@ -51,10 +56,17 @@ def elastic_terms(element, elastic: np.ndarray) -> ElasticHigherOrder | None:
     if not len(keep):
         return None
     if len(keep) < terms.k:
-        terms = HigherOrderTerms(terms.coordinates[keep],
-                                 terms.cubic[np.ix_(keep, keep, keep)],
-                                 terms.quartic[np.ix_(keep, keep, keep, keep)],
-                                 terms.method, terms.range[keep])
+        key = (id(terms), tuple(keep))
+        if cache is not None and key in cache:
+            terms = cache[key][1]
+        else:
+            restricted = HigherOrderTerms(terms.coordinates[keep],
+                                          terms.cubic[np.ix_(keep, keep, keep)],
+                                          terms.quartic[np.ix_(keep, keep, keep, keep)],
+                                          terms.method, terms.range[keep])
+            if cache is not None:
+                cache[key] = (terms, restricted)     # terms kept alive: its id stays unique
+            terms = restricted
     return ElasticHigherOrder(np.asarray(terms.coordinates, int), terms)
 
 

@@ -141,10 +141,14 @@ def test_terms_on_constrained_strains_are_dropped():
     kinds[1] = "rigid"
     from dynamics.elements.superelement import Superelement
 
-    el = Superelement((0, 1), data, [0, 0, 0], [L, 0, 0])
-    mech.element(el, kinds=kinds)
+    mech.node("c", [2 * L, 0, 0])
+    for nodes in ((0, 1), (1, 2)):
+        el = Superelement(nodes, data, [L * nodes[0], 0, 0], [L * nodes[1], 0, 0])
+        mech.element(el, kinds=kinds)
     asm = Assembly(mech.build())
     assert asm.higher[0].strains.tolist() == [0, 6]
+    assert asm.higher[1].terms is asm.higher[0].terms            # one batched group
+    assert len(asm.evaluator.strains.higher.groups) == 1
     terms = data.higher_order
     np.testing.assert_array_equal(asm.higher[0].terms.quartic,
                                   terms.quartic[np.ix_([0, 2], [0, 2], [0, 2], [0, 2])])
