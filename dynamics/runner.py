@@ -171,7 +171,8 @@ def check_strains(mf: ModelFile, asm: Assembly, result, max_states: int = 200) -
                          f"|ε1/l0| <= {100 * AXIAL_STRAIN_LIMIT:g} % (reduce the loads)")
     if abs(strain) > AXIAL_STRAIN_WARN:
         warnings.warn(f"{where}, beyond the {100 * AXIAL_STRAIN_WARN:g} % elastic range of "
-                      "metals: the result is the linear-elastic model's only", stacklevel=2)
+                      "metals: the model is elastic (no yielding), so the result holds only if the "
+                      "material stays elastic", stacklevel=2)
     return abs(strain)
 
 
