@@ -14,11 +14,16 @@ thread, the same machine state.  The scenarios use only API that both versions h
   along the history, from the model's own mass matrix (``momenta``,
   ``mechanical_energy``).
 
-* ``--defaults T``: the same release at the default tolerances (rtol 1e-5, atol 1e-9)
-  for T s, ρ∞ = 0.8 and 1, with the drifts at a quarter, half, three quarters and the end.
+* ``--defaults T``: the same release at the default settings (since issue 16 item 3:
+  rtol 1e-5, the natural absolute tolerance 1e-6, the invariants projected after every
+  step; ``TransientSettings()``) for T s, ρ∞ = 0.8 and 1, with the drifts at a quarter,
+  half, three quarters and the end, and the sums of the projection's corrections;
+  ``--defaults-before`` also runs the *before* commit at its defaults (rtol 1e-5,
+  atol 1e-9) — slow: ≈ 1e5 steps per simulated second.
 
 Run:  .venv/bin/python bench/dynamics_before_after.py [--tight] [--defaults 0.04]
       [--before REV] [--free-before 0.05] [--free-after 1] [--only free]
+      [--defaults-before]
 """
 
 import argparse
@@ -64,12 +69,15 @@ else:
     q0 = solve_static(build(True), 4).final_q
     xi = rigid_motion_generators(asm, q0)
     v0 = 20.0 * (xi[3] + 0.5 * xi[4] + xi[5]) + 0.3 * xi[0]
-settings = TransientSettings(h0=1e-4, rtol=rtol, atol=atol, scheme=GeneralizedAlpha(rho))
-t0 = time.perf_counter()
+tol = {{k: x for k, x in (("rtol", rtol), ("atol", atol)) if x is not None}}
+settings = TransientSettings(h0=1e-4, scheme=GeneralizedAlpha(rho), **tol)
+t0, c0 = time.perf_counter(), time.process_time()
 r = solve_transient(asm, t_end, q0=q0, v0=v0, settings=settings)
-wall = time.perf_counter() - t0
-out = dict(wall=wall, steps=len(r.t) - 1, message=r.message, counters=r.counters,
-           t=r.t.tolist())
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+out = dict(wall=wall, cpu=cpu, steps=len(r.t) - 1, message=r.message, counters=r.counters,
+           t=r.t.tolist(), projected=getattr(r.invariants, "projected", ""),
+           corrections=[getattr(r.invariants, k + "_correction", 0.0)
+                        for k in ("linear", "angular", "energy")])
 if name == "mechanism":
     out["z7"] = r.q[:, 7 * 6 + 2].tolist()
 else:
@@ -150,16 +158,22 @@ def free(old: Path, superelement: Path, t_before: float, t_after: float) -> None
           f"after {t_after / a['wall']:.2e} ({t_after / a['wall'] / (t_before / b['wall']):.0f}x)")
 
 
-def defaults(superelement: Path, t_end: float) -> None:
-    """The free release at the default settings (rtol 1e-5, atol 1e-9), ρ∞ 0.8 and 1."""
+def defaults(superelement: Path, t_end: float, old: Path | None = None) -> None:
+    """The free release at the default settings, ρ∞ 0.8 and 1 (and the before tree's)."""
     print(f"\nfree release of the demo superelement at the default settings, {t_end:g} s")
-    for rho in (0.8, 1.0):
-        r = run(ROOT, name="free", superelement=superelement, rtol=1e-5, atol=1e-9,
-                t_end=t_end, rho=rho)
-        q = ", ".join(f"{a:.1e}/{e:.1e}" for a, e in r["quarters"])
-        _row(f"after, ρ∞ = {rho:g}", r, f"drift: linear {r['linear']:.1e}, angular "
-                                        f"{r['angular']:.1e}, energy {r['energy']:.1e}")
-        print(f"  {'':26s} angular/energy drift at t/4, t/2, 3t/4, t: {q}")
+    trees = [("after", ROOT, None)] + ([("before", old, 1e-9)] if old is not None else [])
+    for label, tree, atol in trees:
+        for rho in (0.8, 1.0):
+            r = run(tree, name="free", superelement=superelement, rtol=1e-5 if atol else None,
+                    atol=atol, t_end=t_end, rho=rho)
+            q = ", ".join(f"{a:.1e}/{e:.1e}" for a, e in r["quarters"])
+            _row(f"{label}, ρ∞ = {rho:g}", r, f"CPU {r['cpu']:.1f} s; drift: linear "
+                 f"{r['linear']:.1e}, angular {r['angular']:.1e}, energy {r['energy']:.1e}")
+            print(f"  {'':26s} angular/energy drift at t/4, t/2, 3t/4, t: {q}")
+            if r["projected"]:
+                print(f"  {'':26s} projected: {r['projected']}; sums of the corrections "
+                      "(linear, angular, energy): "
+                      + ", ".join(f"{c:.1e}" for c in r["corrections"]))
 
 
 def main(argv=None) -> None:
@@ -172,6 +186,8 @@ def main(argv=None) -> None:
     p.add_argument("--tight", action="store_true", help="mechanism: error against rtol 1e-6")
     p.add_argument("--defaults", type=float, default=0.0, metavar="T",
                    help="also the free release at the default tolerances for T s")
+    p.add_argument("--defaults-before", action="store_true",
+                   help="--defaults also with the before commit at its defaults")
     p.add_argument("--only", choices=("mechanism", "free", "defaults"))
     a = p.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
@@ -183,7 +199,7 @@ def main(argv=None) -> None:
                 sys.exit(f"{a.superelement} missing: run `python -m cases demo` first")
             free(old, a.superelement.resolve(), a.free_before, a.free_after)
         if a.defaults > 0 and a.only in (None, "defaults"):
-            defaults(a.superelement.resolve(), a.defaults)
+            defaults(a.superelement.resolve(), a.defaults, old if a.defaults_before else None)
 
 
 if __name__ == "__main__":

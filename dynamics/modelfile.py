@@ -50,6 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dynamics.analyses.projection import MODES as PROJECTIONS
 from dynamics.api import Mechanism
 from dynamics.elements.beam import Material
 from dynamics.elements.cross_section import CrossSection, circle, rectangle
@@ -75,7 +76,9 @@ class AnalysisSettings:
         n_modes: modes reported.
         sweep_strain: (element name, strain index) whose value is the sweep abscissa
             (e.g. a hinge angle); reported in degrees for hinges.
-        t_end_s, h0_s, rtol, atol, rho_inf: transient settings.
+        t_end_s, h0_s, rtol, atol, natural_atol, rho_inf, projection: transient
+            settings (:class:`~dynamics.analyses.transient.TransientSettings`; atol None:
+            natural_atol × each coordinate's natural size).
         start_from_equilibrium: transient starts from the static equilibrium of the
             loads at t = 0 (e.g. gravity), else from the initial configuration.
         output: results file stem relative to the model file ("" = none).
@@ -94,8 +97,10 @@ class AnalysisSettings:
     t_end_s: float = 0.1
     h0_s: float = 1e-4
     rtol: float = 1e-5
-    atol: float = 1e-9
+    atol: float | None = None
+    natural_atol: float = 1e-6
     rho_inf: float = 0.8
+    projection: str = "auto"
     start_from_equilibrium: bool = False
     output: str = ""
     report_nodes: tuple[str, ...] | None = None
@@ -419,6 +424,10 @@ def _analysis(t: Table, names: dict) -> AnalysisSettings:
     if any(a == b for a, b in itertools.pairwise(factors)):
         t.bad("load_factors", "change from one entry to the next", factors)
     t_end = t.number("t_end_s", 0.1, positive=True)
+    if t.get("atol", None) is not None and t.get("natural_atol", None) is not None:
+        t.bad("natural_atol", "be left out when atol is given (atol is absolute, in the "
+              "coordinates' units; natural_atol is relative to their natural sizes)",
+              t.get("natural_atol"))
     out = AnalysisSettings(
         type=kind, load_steps=t.integer("load_steps", 10, minimum=1),
         load_factors=tuple(float(x) for x in factors),
@@ -426,8 +435,10 @@ def _analysis(t: Table, names: dict) -> AnalysisSettings:
         h0_s=t.number("h0_s", min(1e-4, t_end), check=(lambda v: 0 < v <= t_end,
                                                        f"lie in (0, t_end_s = {t_end:g}]")),
         rtol=t.number("rtol", 1e-5, check=(lambda v: 0 < v <= 1, "lie in (0, 1]")),
-        atol=t.number("atol", 1e-9, positive=True),
+        atol=t.number("atol", None, positive=True),
+        natural_atol=t.number("natural_atol", 1e-6, positive=True),
         rho_inf=t.number("rho_inf", 0.8, check=(lambda v: 0 <= v <= 1, "lie in [0, 1]")),
+        projection=t.choice("projection", PROJECTIONS, "auto"),
         start_from_equilibrium=t.boolean("start_from_equilibrium", False),
         output=str(t.get("output", "")), report_nodes=_string_list(t, "report_nodes"),
         **_campbell_keys(t, names, kind))

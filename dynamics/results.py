@@ -132,6 +132,11 @@ class Invariants:
         energy_broken_by, linear_broken_by, angular_broken_by: "" if the model conserves
             the quantity (then its drift is the integration error), else why not
             (supports, external loads, time-dependent loads, …).
+        projected: what the integrator projected back to its initial value after every
+            step ("" for nothing; :mod:`dynamics.analyses.projection`); its drift is then
+            rounding, and what the integrator itself would have made of it is bounded by
+        energy_correction, linear_correction, angular_correction: the sum over the steps
+            of the relative corrections the projection made.
     """
 
     energy: np.ndarray
@@ -143,6 +148,10 @@ class Invariants:
     energy_broken_by: str = ""
     linear_broken_by: str = ""
     angular_broken_by: str = ""
+    projected: str = ""
+    energy_correction: float = 0.0
+    linear_correction: float = 0.0
+    angular_correction: float = 0.0
 
     def summary(self) -> tuple[str, ...]:
         """One line per quantity: its drift and whether the model conserves it."""
@@ -153,6 +162,13 @@ class Invariants:
                                   self.angular_broken_by)):
             state = "conserved by the model" if not why else f"not conserved: {why}"
             out.append(f"{name} drift {drift:.2e} ({state})")
+        if self.projected:
+            sums = ", ".join(f"{name} {value:.1e}" for name, value in (
+                ("linear momentum", self.linear_correction),
+                ("angular momentum", self.angular_correction),
+                ("energy", self.energy_correction)) if name in self.projected)
+            out.append(f"projected after every step: {self.projected} (sum of the relative "
+                       f"corrections: {sums})")
         return tuple(out)
 
 

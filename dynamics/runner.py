@@ -255,6 +255,7 @@ def _transient(mf, asm, progress) -> RunOutcome:
             return RunOutcome(False, "initial equilibrium: " + st.message, st)
         q0, mu0, angles0 = st.final_q, st.final_mu, st.angles[-1]
     settings = TransientSettings(h0=a.h0_s, rtol=a.rtol, atol=a.atol,
+                                 natural_atol=a.natural_atol, projection=a.projection,
                                  scheme=GeneralizedAlpha(a.rho_inf))
     res = solve_transient(asm, a.t_end_s, q0=q0, mu0=mu0, settings=settings, progress=progress,
                           angles0=angles0)

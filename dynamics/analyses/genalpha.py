@@ -118,10 +118,54 @@ def _quat_vec(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[:, :1] * y + b[:, :1] * x + _cross(x, y)
 
 
+def natural_sizes(asm, q0: np.ndarray) -> np.ndarray:
+    """The natural size of every coordinate, the unit of the default absolute tolerance.
+
+    * Positions: the model length L, the diagonal of the box around the referenced node
+      positions of q0 (1 m for a model whose nodes all coincide).
+    * Euler parameters: 1 (their error is measured as a rotation, :class:`ErrorNorm`:
+      radians).
+    * η̄: the amplitude at which the mode moves the mass of its elements by L (RMS),
+      L √(m / M̄_ii), m the mass of the elements that use the coordinate and M̄_ii the
+      diagonal of their mass matrix (Eq. 11; ∫ρ|φ_i|² dV, = 1 for the mass-normalised
+      normal modes, whose η̄ has units kg^½·m).  An error of a in that unit moves the
+      mode's mass by a·L, as an error of a·L of a position does.  A coordinate without
+      mass gets L.
+
+    Args:
+        asm: the assembly.
+        q0: the configuration the sizes are taken at.
+    """
+    n = asm.model.n_nodes
+    nodal = NODE_SIZE * n
+    used = ~asm.unreferenced[:nodal].reshape(n, NODE_SIZE)[:, 0]
+    pos = q0[:nodal].reshape(n, NODE_SIZE)[used, :3]
+    length = float(np.linalg.norm(np.ptp(pos, axis=0))) if len(pos) else 0.0
+    length = length if length > 0.0 else 1.0
+    sizes = np.ones(asm.n_q)
+    sizes[:nodal].reshape(n, NODE_SIZE)[:, :3] = length
+    mass, diag = np.zeros(asm.n_q), np.zeros(asm.n_q)
+    for entry, dofs in zip(asm.model.elements, asm.dofs, strict=True):
+        el = entry.element
+        k = NODE_SIZE * len(el.nodes)
+        if len(dofs) == k:
+            continue
+        M = el.mass_matrix(q0[dofs])
+        rows = (NODE_SIZE * np.arange(len(el.nodes))[:, None] + np.arange(3)).T  # (3, nodes)
+        m_el = sum(float(M[np.ix_(r, r)].sum()) for r in rows) / 3.0   # ξ_t M ξ_tᵀ
+        mass[dofs[k:]] += m_el
+        diag[dofs[k:]] += np.diag(M)[k:]
+    eta = np.arange(nodal, asm.n_q)
+    has = (diag[eta] > 0.0) & (mass[eta] > 0.0)
+    sizes[eta] = length
+    sizes[eta[has]] = length * np.sqrt(mass[eta[has]] / diag[eta[has]])
+    return sizes
+
+
 class ErrorNorm:
     """The weighted RMS norm of local errors and Newton increments.
 
-    Every component is divided by atol + rtol·scale.  A position or η̄ is its own
+    Every component is divided by atol_i + rtol·scale_i.  A position or η̄ is its own
     component with its magnitude as scale (as in any ODE code).  The Euler parameters
     of a node enter as the small rotation they mean, δφ = 2 Λ(λ) δλ (Eq. 24: the
     spatial rotation vector; the part of δλ along λ, fixed by the normalization, drops
@@ -138,11 +182,15 @@ class ErrorNorm:
     Args:
         asm: the assembly (nodes, free coordinates).
         q0: the initial coordinates.
-        rtol, atol: the tolerances.
+        rtol: the relative tolerance.
+        atol: the absolute tolerance, one number for every coordinate (its units: m,
+            rad, those of η̄) or one per coordinate (full size; a node's rotation takes
+            the value of its first Euler parameter), e.g. a number × :func:`natural_sizes`.
     """
 
-    def __init__(self, asm, q0: np.ndarray, rtol: float, atol: float):
-        self.rtol, self.atol = rtol, atol
+    def __init__(self, asm, q0: np.ndarray, rtol: float, atol):
+        self.rtol = rtol
+        atol = np.broadcast_to(np.asarray(atol, float), (asm.n_q,))
         free = np.zeros(asm.n_q, bool)
         free[asm.free] = True
         nodes = [i for i in range(asm.model.n_nodes) if free[NODE_SIZE * i + 3]]
@@ -151,6 +199,7 @@ class ErrorNorm:
         other = free.copy()
         other[self.lam.ravel()] = False
         self.other = np.flatnonzero(other)
+        self.atol, self.atol_rot = atol[self.other], atol[self.lam[:, :1]]
         self.n = len(self.other) + 3 * len(nodes)
         self._free = asm.free
         self._conj0 = q0[self.lam] * np.array([1.0, -1.0, -1.0, -1.0])
@@ -185,7 +234,7 @@ class ErrorNorm:
             dphi = 2.0 * (lam[:, :1] * d[:, 1:] - d[:, :1] * lam[:, 1:])
             dphi += 2.0 * _cross(lam[:, 1:], d[:, 1:])
             turned = self._turned(states) if rotations else self.turned
-            total += float(np.sum((dphi / (self.atol + self.rtol * turned)) ** 2))
+            total += float(np.sum((dphi / (self.atol_rot + self.rtol * turned)) ** 2))
         return float(np.sqrt(total / self.n))
 
 
@@ -199,3 +248,38 @@ def newton_error(increment: float, rate: float | None) -> float:
     if rate is None or rate >= 0.5:
         return increment
     return rate / (1.0 - rate) * increment
+
+
+class StepControl:
+    """The next step size from the error norm of the last attempt.
+
+    ``"pi"``: the PI controller of Gustafsson (Hairer & Wanner, Solving ODEs I, IV.2,
+    Eq. 2.43c; II, IV.8), h ← 0.9 h err_n^(−0.7/k) err_{n−1}^(0.4/k) after an accepted
+    step, k = 3 (the local error of q is O(h³)), which follows a slowly varying error
+    without the overshoot-and-reject cycle of the plain controller; ``"i"``: the plain
+    h ← 0.9 h err^(−1/k).  Both: growth at most ``max_growth`` and none in the step after
+    a rejection, shrinkage at most 5× per attempt.
+    """
+
+    def __init__(self, kind: str = "i", max_growth: float = 2.0, order: int = 3):
+        if kind not in ("pi", "i"):
+            raise ValueError(f"step controller must be 'pi' or 'i', got {kind!r}")
+        self.kind, self.max_growth, self.k = kind, max_growth, float(order)
+        self._prev = None      # error norm of the last accepted step
+        self._rejected = False
+
+    def rejected(self, h: float, err: float) -> float:
+        """Step size for the retry of a step whose error norm was err > 1."""
+        self._rejected = True
+        return h * max(0.2, 0.9 * err ** (-1.0 / self.k))
+
+    def accepted(self, h: float, err: float) -> float:
+        """Step size after an accepted step with error norm err ≤ 1."""
+        err = max(err, 1e-10)
+        if self.kind == "pi" and self._prev is not None:
+            fac = 0.9 * err ** (-0.7 / self.k) * self._prev ** (0.4 / self.k)
+        else:
+            fac = 0.9 * err ** (-1.0 / self.k)
+        fac = min(1.0 if self._rejected else self.max_growth, max(0.2, fac))
+        self._prev, self._rejected = err, False
+        return h * fac

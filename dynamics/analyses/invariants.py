@@ -39,16 +39,18 @@ def rigid_motion_generators(asm: Assembly, q: np.ndarray) -> np.ndarray:
     """
     n = asm.model.n_nodes
     nodes = q[:NODE_SIZE * n].reshape(n, NODE_SIZE)
-    r, lam = nodes[:, :3], nodes[:, 3:]
+    x, y, z = nodes[:, 0], nodes[:, 1], nodes[:, 2]
+    l0, l1, l2, l3 = nodes[:, 3:].T
     xi = np.zeros((6, asm.n_q))
     block = xi[:, :NODE_SIZE * n].reshape(6, n, NODE_SIZE)
-    for k, e in enumerate(np.eye(3)):
-        block[k, :, k] = 1.0
-        block[3 + k, :, :3] = np.cross(e, r)
-    l0, l1, l2, l3 = lam.T       # ½ Λ(λ)ᵀ, rows of Λ (Eq. 25) as columns
-    half = 0.5 * np.stack([np.stack([-l1, l0, -l3, l2], 1), np.stack([-l2, l3, l0, -l1], 1),
-                           np.stack([-l3, -l2, l1, l0], 1)])
-    block[3:, :, 3:] = half
+    block[0, :, 0] = block[1, :, 1] = block[2, :, 2] = 1.0
+    block[3, :, 1], block[3, :, 2] = -z, y          # e_x × r
+    block[4, :, 0], block[4, :, 2] = z, -x          # e_y × r
+    block[5, :, 0], block[5, :, 1] = -y, x          # e_z × r
+    # ½ Λ(λ)ᵀ e (Eq. 25): the rows of Λ as columns
+    block[3, :, 3:] = 0.5 * np.stack([-l1, l0, -l3, l2], 1)
+    block[4, :, 3:] = 0.5 * np.stack([-l2, l3, l0, -l1], 1)
+    block[5, :, 3:] = 0.5 * np.stack([-l3, -l2, l1, l0], 1)
     xi[:, asm.unreferenced] = 0.0
     return xi
 
@@ -70,11 +72,15 @@ def mechanical_energy(asm: Assembly, q: np.ndarray, v: np.ndarray, t: float = 0.
                                                                                        t))
 
 
+def potential_energy(asm: Assembly, q: np.ndarray, t: float = 0.0) -> float:
+    """Elastic energy + potential of the point loads and of gravity at time t [J]."""
+    loads = LoadState.at_time(asm.model, t)
+    return asm.elastic_energy(q) + asm.load_potential(q, loads) + asm.gravity_potential(q, loads)
+
+
 def total_energy(asm: Assembly, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> float:
     """T + elastic energy + potential of the point loads and of gravity at time t [J]."""
-    loads = LoadState.at_time(asm.model, t)
-    return 0.5 * v @ asm.momentum(q, v) + asm.elastic_energy(q) \
-        + asm.load_potential(q, loads) + asm.gravity_potential(q, loads)
+    return 0.5 * v @ asm.momentum(q, v) + potential_energy(asm, q, t)
 
 
 def _constant(fun: TimeFunction) -> bool:
@@ -153,10 +159,11 @@ def history_invariants(asm: Assembly, t: np.ndarray, q: np.ndarray, v: np.ndarra
     """
     branches = [asm if angles is None or not len(asm.angle_map) else asm.on_branch(a)
                 for a in (angles if angles is not None else [None] * len(t))]
-    energy = np.array([total_energy(b, qi, vi, ti)
-                       for b, ti, qi, vi in zip(branches, t, q, v, strict=True)])
-    mom = np.array([np.concatenate(momenta(asm, qi, vi)) for qi, vi in zip(q, v, strict=True)])
-    mom = mom.reshape(len(t), 6)
+    energy, mom = np.zeros(len(t)), np.zeros((len(t), 6))
+    for k, (b, ti, qi, vi) in enumerate(zip(branches, t, q, v, strict=True)):
+        p = asm.momentum(qi, vi)
+        energy[k] = 0.5 * vi @ p + potential_energy(b, qi, ti)
+        mom[k] = rigid_motion_generators(asm, qi) @ p
     why = conserved_quantities(asm)
     return Invariants(energy, mom[:, :3], mom[:, 3:], _drift(energy), _drift(mom[:, :3]),
                       _drift(mom[:, 3:]), why["energy"], why["linear"], why["angular"])

@@ -56,7 +56,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dynamics.analyses.genalpha import ErrorNorm, GeneralizedAlpha, StepState, newton_error
+from dynamics.analyses.genalpha import (
+    ErrorNorm,
+    GeneralizedAlpha,
+    StepControl,
+    StepState,
+    natural_sizes,
+    newton_error,
+)
+from dynamics.analyses.initial_state import (  # noqa: F401  (re-exported)
+    consistent_acceleration,
+    initial_state,
+)
 from dynamics.analyses.invariants import (  # noqa: F401  (re-exported)
     history_invariants,
     mechanical_energy,
@@ -64,6 +75,7 @@ from dynamics.analyses.invariants import (  # noqa: F401  (re-exported)
     rigid_motion_generators,
 )
 from dynamics.analyses.kkt import KKTFactor
+from dynamics.analyses.projection import InvariantProjection
 from dynamics.angles import turned_too_far
 from dynamics.assembly import Assembly, LoadState
 from dynamics.elements.base import NODE_SIZE
@@ -91,7 +103,11 @@ class TransientSettings:
     Attributes:
         h0: initial step [s].
         h_max, h_min: step bounds [s].
-        rtol, atol: local error tolerances (relative, and absolute in coordinate units).
+        rtol: relative local error tolerance.
+        atol: absolute local error tolerance in coordinate units (m, rad, those of η̄),
+            the same for every coordinate; None (default): ``natural_atol`` × the natural
+            size of each coordinate (:func:`~dynamics.analyses.genalpha.natural_sizes`).
+        natural_atol: the absolute tolerance in natural units (used when atol is None).
         adaptive: False = fixed step h0.
         newton_tol: Newton stops when the weighted increment RMS is below this.
         ctol: Newton also requires max |c| ≤ ctol.
@@ -100,13 +116,19 @@ class TransientSettings:
         scheme: the generalized-α parameters.
         error_filter: filter the local error estimate through the iteration matrix, so
             that modes far above 1/h (damped by ρ∞ < 1) do not set the step size.
+        projection: "auto" (default): after every step, project the velocities back onto
+            the momenta the model conserves and, with ρ∞ = 1, its energy
+            (:mod:`dynamics.analyses.projection`); "momenta": the momenta only; "none".
+        controller: the step-size controller, "i" (default) or "pi"
+            (:class:`~dynamics.analyses.genalpha.StepControl`).
     """
 
     h0: float = 1e-4
     h_max: float = np.inf
     h_min: float = 1e-10
     rtol: float = 1e-5
-    atol: float = 1e-9
+    atol: float | None = None
+    natural_atol: float = 1e-6
     adaptive: bool = True
     newton_tol: float = 1e-6
     ctol: float = 1e-10
@@ -114,6 +136,8 @@ class TransientSettings:
     max_steps: int = 200_000
     scheme: GeneralizedAlpha = GeneralizedAlpha()  # noqa: RUF009 (frozen, immutable)
     error_filter: bool = True
+    projection: str = "auto"
+    controller: str = "i"
 
 
 def solve_transient(model: Model | Assembly, t_end: float,
@@ -144,29 +168,10 @@ def solve_transient(model: Model | Assembly, t_end: float,
     asm = model if isinstance(model, Assembly) else Assembly(model)
     if angles0 is not None:
         asm = asm.on_branch(angles0)
-    state = _initial_state(asm, t0, q0, v0, mu0)
+    state = initial_state(asm, t0, q0, v0)
+    del mu0  # recomputed with the consistent acceleration
     integ = _Integrator(asm, settings or TransientSettings())
     return integ.run(state, t_end, progress)
-
-
-def _initial_state(asm: Assembly, t0, q0, v0, mu0) -> StepState:
-    q = asm.q0.copy() if q0 is None else np.asarray(q0, float).copy()
-    v = np.zeros(asm.n_q) if v0 is None else np.asarray(v0, float).copy()
-    v[asm.fixed_mask] = 0.0
-    loads = LoadState.at_time(asm.model, t0)
-    del mu0  # recomputed below with the consistent acceleration
-    sys = asm.static_system(q, np.zeros(asm.n_c), loads)
-    f = asm.free
-    C = sys.jacobian[:, f]
-    rate = np.zeros(asm.n_c)
-    rate[asm.prescribed_rows()] = loads.prescribed_rate
-    if asm.n_c:
-        v[f] -= np.linalg.lstsq(C, C @ v[f] - rate, rcond=None)[0]
-    acc, mu = consistent_acceleration(asm, q, v, loads)
-    r, _ = asm.residual(q, mu, loads)
-    mom, dT = asm.momentum_terms(q, v)
-    pdot = (dT - r)[f]      # = M q̈ + Ṁ q̇ at the start
-    return StepState(t0, q, v, acc, acc.copy(), mu, mom[f], pdot.copy(), pdot)
 
 
 def _free_rigid_motions(asm: Assembly, q) -> slice | None:
@@ -189,24 +194,6 @@ def _free_rigid_motions(asm: Assembly, q) -> slice | None:
     return rows if np.linalg.matrix_rank(mass) == mass.shape[0] else None
 
 
-def consistent_acceleration(asm: Assembly, q, v, loads: LoadState):
-    """q̈ and μ from [M Cᵀ; C 0] [q̈; μ] = [−h − ∇P + f; −vᵀ∇²c v + p̈] (least squares)."""
-    f = asm.free
-    sys = asm.static_system(q, np.zeros(asm.n_c), loads)
-    M = asm.mass(q)[np.ix_(f, f)]
-    C = sys.jacobian[:, f]
-    rhs_dyn = -(asm.velocity_forces(q, v)[f] + sys.residual[f])
-    rhs_c = -asm.constraint_curvature(q, v)
-    rhs_c[asm.prescribed_rows()] += loads.prescribed_acc
-    n, m = len(f), asm.n_c
-    A = np.zeros((n + m, n + m))
-    A[:n, :n], A[:n, n:], A[n:, :n] = M, C.T, C
-    x = np.linalg.lstsq(A, np.concatenate([rhs_dyn, rhs_c]), rcond=1e-13)[0]
-    acc = np.zeros(asm.n_q)
-    acc[f] = x[:n]
-    return acc, x[n:]
-
-
 class _Integrator:
     """Shared step machinery: predictor, Newton corrector, error control, counters."""
 
@@ -214,6 +201,7 @@ class _Integrator:
         self.asm, self.s = asm, settings
         self.norm = None  # ErrorNorm, set up by run() from the initial state
         self._rigid = None  # rows of the admissible rigid motions (free models)
+        self._projection = None  # InvariantProjection, set up by run()
         self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0,
                          "n_fd_tangent": 0, "n_jacobian": 0}
         self._parts = None   # (M, G, K, −∂f/∂q, C) on the free coordinates, at some state
@@ -224,10 +212,18 @@ class _Integrator:
         s = self.s
         h = min(s.h0, t_end - state.t, s.h_max)
         self.asm = self.asm.following(state.q)
-        self.norm = ErrorNorm(self.asm, state.q, s.rtol, s.atol)
+        atol = s.natural_atol * natural_sizes(self.asm, state.q) if s.atol is None else s.atol
+        self.norm = ErrorNorm(self.asm, state.q, s.rtol, atol)
         self._rigid = _free_rigid_motions(self.asm, state.q)
+        self._projection = InvariantProjection(self.asm, state.q, state.v, state.t,
+                                               s.projection, s.scheme.rho_inf < 1.0)
+        if self._projection.active:
+            self.counters["n_projection_skipped"] = 0
+        if set(self._projection.rows) & {0, 1, 2}:
+            self._rigid = None    # the projection restores the linear momentum as well
         hist = [self._record(state)]
         steps = []
+        control = StepControl(s.controller, MAX_GROWTH)
         while state.t < t_end * (1 - 1e-14) and len(steps) < s.max_steps:
             new, report, err = self._step(state, h, len(hist))
             if report.converged and turned_too_far(self.asm, new.q):
@@ -240,14 +236,14 @@ class _Integrator:
                 h *= 0.25
             elif s.adaptive and err > 1.0:
                 self.counters["n_rejected"] += 1
-                h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
+                h = control.rejected(h, err)
             else:
                 state = new
                 self.norm.accept(state.q)
                 self.asm = self.asm.following(state.q)
                 hist.append(self._record(state))
                 if s.adaptive:
-                    h *= min(MAX_GROWTH, max(0.2, 0.9 * max(err, 1e-10) ** (-1.0 / 3.0)))
+                    h = control.accepted(h, err)
             h = min(h, s.h_max, t_end - state.t)
             if h < s.h_min and state.t < t_end * (1 - 1e-14):
                 return self._result(False, f"step size fell below h_min = {s.h_min:g} s "
@@ -267,12 +263,23 @@ class _Integrator:
         asm = self.asm
         t, q, v = (np.array([x[k] for x in hist]) for k in range(3))
         angles = np.array([x[5] for x in hist]).reshape(len(hist), len(asm.angle_map))
+        invariants = self._invariants(t, q, v, angles)
         return TransientResult(
             ok, msg, t, q, v, np.array([x[3] for x in hist]).reshape(len(hist), asm.n_c),
             np.array([x[4] for x in hist]), tuple(steps), dict(self.counters),
             tuple(asm.model.coordinate_name(i) for i in range(asm.n_q)),
-            asm.constraint_names, angles, asm.angle_map.names,
-            history_invariants(asm, t, q, v, angles))
+            asm.constraint_names, angles, asm.angle_map.names, invariants)
+
+    def _invariants(self, t, q, v, angles):
+        inv = history_invariants(self.asm, t, q, v, angles)
+        proj = self._projection
+        if proj is None or not proj.active:
+            return inv
+        self.counters["n_projection_skipped"] = proj.skipped
+        c = proj.corrections
+        return dataclasses.replace(inv, projected=proj.projected, energy_correction=c["energy"],
+                                   linear_correction=c["linear"],
+                                   angular_correction=c["angular"])
 
     # ----------------------------------------------------------- iteration matrix
     def _jacobian(self, q, v, mu, loads, full: bool = True, tangent=None) -> None:
@@ -415,13 +422,15 @@ class _Integrator:
         v = v_base + h * gamma * a
         pi = ((1.0 - af) * F + af * st.pdot - am * st.pi) / (1.0 - am)
         acc = ((1.0 - am) * a + am * st.a - af * st.acc) / (1.0 - af)
-        mom = self.asm.momentum(q, v)[f]
         if self._rigid is not None:
+            mom = self.asm.momentum(q, v)[f]
             xi = rigid_motion_generators(self.asm, q)[self._rigid, f]
             mass = xi @ self._parts[0] @ xi.T
             c = np.linalg.solve(mass, xi @ (p_base + h * gamma * pi - mom))
             v[f] += xi.T @ c
-            mom = self.asm.momentum(q, v)[f]
+        if self._projection.active:
+            v = self._projection(self.asm, q, v, st.t + h)
+        mom = self.asm.momentum(q, v)[f]
         return StepState(st.t + h, q, v, acc, a, mu, mom, pi, F)
 
     def _error(self, st: StepState, new: StepState, h: float) -> float:

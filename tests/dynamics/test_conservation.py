@@ -8,7 +8,8 @@
 * The integrator advances p = M q̇ by values of F (momentum form of generalized-α,
   dynamics/analyses/genalpha.py), so the linear momentum of a free superelement stays
   at its initial value to the Newton tolerance whatever the step sequence, and energy
-  (ρ∞ = 1) and angular momentum to the integration tolerance.
+  (ρ∞ = 1) and angular momentum to the integration tolerance (the scheme alone, without
+  the projection of the default settings, test_projection.py).
 """
 
 import numpy as np
@@ -81,13 +82,18 @@ def test_generalized_forces_have_no_net_force_or_torque(vectorized):
     assert np.abs(h - (Mdot_v - dT)).max() <= 1e-7 * np.abs(h).max()
 
 
-def _released(rho, rtol, atol, t_end):
-    """The bar bent by the static tip load, released free with a spin and a drift."""
+def _released(rho, rtol, atol, t_end, projection="none"):
+    """The bar bent by the static tip load, released free with a spin and a drift.
+
+    ``projection="none"``: the scheme alone (the tests of this file); the default
+    settings project the invariants after every step (test_projection.py).
+    """
     asm = Assembly(_bar().build())
     q0 = solve_static(Assembly(_bar(clamped=True).build()), 2).final_q
     xi = rigid_motion_generators(asm, q0)
     v0 = 20.0 * (xi[3] + 0.5 * xi[4] + xi[5]) + 0.3 * xi[0]
-    settings = TransientSettings(rtol=rtol, atol=atol, scheme=GeneralizedAlpha(rho))
+    settings = TransientSettings(rtol=rtol, atol=atol, scheme=GeneralizedAlpha(rho),
+                                 projection=projection)
     r = solve_transient(asm, t_end, q0=q0, v0=v0, settings=settings)
     assert r.success, r.message
     return asm, r
