@@ -121,6 +121,9 @@ class TransientSettings:
             (:mod:`dynamics.analyses.projection`); "momenta": the momenta only; "none".
         controller: the step-size controller, "i" (default) or "pi"
             (:class:`~dynamics.analyses.genalpha.StepControl`).
+        resolve_hz: the highest frequency of interest [Hz]: the local error estimate is
+            low-pass filtered at it, so that faster motion (integrated stably, not
+            resolved) does not set the step; None (default): every mode is resolved.
     """
 
     h0: float = 1e-4
@@ -138,6 +141,7 @@ class TransientSettings:
     error_filter: bool = True
     projection: str = "auto"
     controller: str = "i"
+    resolve_hz: float | None = None
 
 
 def solve_transient(model: Model | Assembly, t_end: float,
@@ -202,6 +206,7 @@ class _Integrator:
         self.norm = None  # ErrorNorm, set up by run() from the initial state
         self._rigid = None  # rows of the admissible rigid motions (free models)
         self._projection = None  # InvariantProjection, set up by run()
+        self._lowpass = None     # (parts, KKTFactor) of the resolve_hz filter
         self.counters = {"n_residual": 0, "n_factor": 0, "n_rejected": 0, "n_newton_fail": 0,
                          "n_fd_tangent": 0, "n_jacobian": 0}
         self._parts = None   # (M, G, K, −∂f/∂q, C) on the free coordinates, at some state
@@ -443,4 +448,20 @@ class _Integrator:
             M, C = self._parts[0], self._parts[4]
             filtered = self._factor(h).solve(-p.mass_factor * (M @ e), -(C @ e))[0]
             e = e if filtered is None else filtered
+        if self.s.resolve_hz is not None:
+            e = self._low_pass(e)
         return self.norm.rms(e, new.q, st.q)
+
+    def _low_pass(self, e: np.ndarray) -> np.ndarray:
+        """The estimate e filtered through (M + K/ω_c²)⁻¹ M, ω_c = 2π ``resolve_hz``.
+
+        A mode of frequency ω keeps its estimate for ω ≪ ω_c and has it divided by
+        (ω/ω_c)² above: motion above the frequencies of interest does not set the step.
+        The factorization is that of the current matrix parts (refreshed with them).
+        """
+        M, _, K, Kf, C = self._parts
+        if self._lowpass is None or self._lowpass[0] is not self._parts:
+            w2 = (2.0 * np.pi * self.s.resolve_hz) ** 2
+            self._lowpass = (self._parts, KKTFactor(M + (K + Kf) / w2, C))
+        out = self._lowpass[1].solve(-(M @ e), -(C @ e))[0]
+        return e if out is None else out
