@@ -213,3 +213,26 @@ def test_default_settings_keep_the_invariants_of_a_free_bar(kind):
 @pytest.mark.parametrize("kind", ["superelement", "beams"])
 def test_default_settings_keep_the_invariants_of_a_free_bar_over_one_second(kind):
     _check_defaults(kind, 1.0)
+
+
+def test_resolve_hz_filters_each_mode_by_its_frequency():
+    """The low-pass filter of the error estimate divides an eigenmode (clamped bar) of
+    frequency f by 1 + (f / resolve_hz)²: slow modes pass, fast ones are damped."""
+    from dynamics.analyses.eigen import solve_eigen
+    from dynamics.analyses.transient import _Integrator
+
+    mech, _ = _free_bar()
+    mech.fix("a")
+    asm = Assembly(mech.build())
+    eig = solve_eigen(asm, n_modes=4)
+    modes = np.asarray(eig.modes)
+    modes = modes if modes.shape[0] == asm.n_q else modes.T
+    fc = float(np.sqrt(eig.frequencies_hz[0] * eig.frequencies_hz[3]))   # between them
+    integ = _Integrator(asm, TransientSettings(resolve_hz=fc))
+    loads = LoadState.at_time(asm.model, 0.0)
+    integ._jacobian(asm.q0, np.zeros(asm.n_q), np.zeros(asm.n_c), loads)
+    for k, f in enumerate(eig.frequencies_hz[:4]):
+        e = modes[asm.free, k]
+        out = integ._low_pass(e)
+        np.testing.assert_allclose(out, e / (1.0 + (f / fc) ** 2), atol=1e-9 * np.abs(e).max())
+    assert eig.frequencies_hz[3] > 2.0 * fc
