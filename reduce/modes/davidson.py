@@ -11,14 +11,23 @@ else with the exact K and M, so P changes the speed, not the answer:
 
 * the search space Q is M-orthonormal; Rayleigh–Ritz on the exact pencil,
   H = Qᵀ K Q, gives Ritz pairs (θ, x) with exact residuals r = K x − θ M x;
-* the next block is P R, the preconditioned residuals of the b lowest Ritz pairs,
-  one pass over the factor (b = n + 2 columns, as the Lanczos block).  With P = K⁻¹,
-  P r = x − θ T x, so the space grows by T X: the block Krylov space of block
-  Lanczos, so an exact factor would give Lanczos' convergence;
+* the next block is P R, the preconditioned residuals of the b = n lowest Ritz pairs
+  that have not converged yet, one pass over the factor.  With P = K⁻¹,
+  P r = x − θ T x, so the space grows by T X: a block Krylov space, so an exact
+  factor would give block Lanczos' convergence;
 * convergence: ‖P r‖_M ≤ tol for x M-normalised, the shift-and-invert criterion of
   the Lanczos and SLEPc solvers (K⁻¹ r = −θ (T x − x/θ)), evaluated with P instead
   of K⁻¹, which changes the test by the factor's relative error, not the pair;
+* a pair that has met it is *locked*: its residual leaves the block (fewer columns in
+  the later passes) as long as its exact residual ‖K x − θ M x‖ stays below twice the
+  one it had when it converged (otherwise it is tested again);
 * the space restarts from the b Ritz vectors when it reaches ``max_size``.
+
+Block size (measured, CNTL(7) = 1e-8, 6 modes): b = n and locking take 9 passes and
+47 columns at 44k and 170k DOFs of the bench's bar, where b = n + 2 (the Lanczos block)
+took 9 passes and 72 columns; on a 16k-DOF cube, 16 passes and 78 columns against 14
+and 112.  A column costs about as much as a pass at 1M DOFs (docs/reduce.md), so the
+smaller block is the default.
 
 Each step costs one pass over the factor, two products with K (of the new block and
 of the Ritz block) and one with M.
@@ -87,10 +96,13 @@ class _Space:
 
 def block_davidson(problem: Problem, factor: Factor, nev: int, *, tol: float = 1e-10,
                    block: int | None = None, max_size: int | None = None,
-                   max_steps: int = 300) -> LanczosResult:
+                   max_steps: int = 300, lock: bool = True) -> LanczosResult:
     """The ``nev`` smallest eigenpairs of K_ii φ = λ M_ii φ with an approximate factor.
 
-    The caller checks the returned errors and the sign of λ
+    ``block``: Ritz pairs whose residuals expand the space (default ``nev``); ``lock``:
+    a pair whose preconditioned residual has met ``tol`` stops expanding it (its column
+    leaves the pass), unless its exact residual ‖K x − θ M x‖ grows past twice the one
+    it had then.  The caller checks the returned errors and the sign of λ
     (:func:`reduce.solvers.check_eigenpairs`).
 
     Raises:
@@ -98,32 +110,40 @@ def block_davidson(problem: Problem, factor: Factor, nev: int, *, tol: float = 1
     """
     if nev < 1:
         raise ValueError(f"nev must be positive, got {nev}")
-    b = block or nev + 2
+    b = max(block or nev, nev)
     max_size = max_size or 13 * b
     pencil = Pencil(problem, factor)
     space = _Space(pencil, _pass(pencil, pencil.M_times(start_block(problem, b))))
     if space.size < nev:
         raise ConvergenceError(f"the clamped component has only {space.size} free "
                                f"directions, {nev} normal modes were asked for")
-    worst = np.inf
+    est, locked = np.full(b, np.inf), np.full(b, np.inf)  # locked: ‖r‖ when it converged
     for _ in range(max_steps):
         theta, X, MX = space.ritz(b)
         R = linalg.apply(pencil.K, X) - MX * theta
-        Z = _pass(pencil, R)
-        est = np.sqrt(np.maximum(np.diag(pencil.gram(Z, pencil.M_times(Z))), 0.0))
-        worst = float(est[:nev].max())
-        if worst <= tol:
+        r = np.sqrt(np.maximum(np.diag(pencil.gram(R, R)), 0.0))
+        held = np.isfinite(locked) & (r <= 2.0 * locked) & lock
+        active = np.flatnonzero(~held)
+        locked[active] = np.inf
+        Z = _pass(pencil, R[:, active])
+        MZ = pencil.M_times(Z)
+        est[active] = np.sqrt(np.maximum(np.diag(pencil.gram(Z, MZ)), 0.0))
+        met = active[est[active] <= tol]
+        locked[met] = r[met]
+        if est[:nev].max() <= tol:
             return LanczosResult(eigenvalues=theta[:nev], vectors=X[:, :nev],
                                  errors=true_errors(pencil, theta[:nev], X[:, :nev]),
                                  block_solves=pencil.block_solves,
                                  columns_solved=pencil.columns, restarts=0)
+        keep = est[active] > tol
+        Z, MZ = Z[:, keep], MZ[:, keep]
         if space.size + Z.shape[1] > max_size:
             space = _Space(pencil, X)
-        if not space.add(Z, pencil.M_times(Z)):
+        if not space.add(Z, MZ):
             break
     raise ConvergenceError(f"block Davidson: {nev} normal modes not converged after "
                            f"{max_steps} steps (largest preconditioned residual "
-                           f"{worst:.2e} > {tol:.1e})")
+                           f"{est[:nev].max():.2e} > {tol:.1e})")
 
 
 def _pass(pencil: Pencil, B: np.ndarray) -> np.ndarray:

@@ -46,7 +46,7 @@ from petsc4py import PETSc
 import numpy as np
 import scipy.linalg
 
-from reduce.modes.constraint import InterfaceRows, solve_dirichlet
+from reduce.modes.constraint import InterfaceRows, rigid_interface_values, solve_dirichlet
 from reduce.modes.interface_layer import LAYER_THICKNESS, LayerPreconditioner, apply_all
 from reduce.problem import Problem
 from superelement.errors import ConvergenceError
@@ -106,10 +106,15 @@ class _NormalField:
         d = self.problem.K.getDiagonal().getArray()
         return self.gather(d[self.dofs].reshape(-1, 3) @ (self.n ** 2))
 
-    def coarse_space(self, degree: int) -> np.ndarray:
-        """Orthonormal polynomial fields s^a t^b, a + b ≤ degree, on the interface (k, m)."""
+    def coarse_space(self, degree: int) -> tuple[np.ndarray, int]:
+        """Orthonormal polynomial fields s^a t^b, a + b ≤ degree, on the interface (k, m).
+
+        Returns the fields and how many of the first ones span the degrees ≤ 1: the
+        normal fields α + β s + γ t, which are rigid motions of the (planar) interface.
+        """
+        k = self.gather(np.zeros(self.count)).size
         if degree < 0:
-            return np.zeros((self.gather(np.zeros(self.count)).size, 0))
+            return np.zeros((k, 0)), 0
         points = self.gather(self.problem.dofs[self.side].points)
         t1 = np.cross(self.n, np.eye(3)[int(np.argmin(np.abs(self.n)))])
         t1 /= np.linalg.norm(t1)
@@ -119,9 +124,42 @@ class _NormalField:
         size = max(np.abs(s).max(), np.abs(t).max(), 1e-300)
         s, t = s / size, t / size
         cols = [s ** a * t ** (d - a) for d in range(degree + 1) for a in range(d + 1)]
-        Q, R, _ = scipy.linalg.qr(np.column_stack(cols), mode="economic", pivoting=True)
-        rank = int(np.sum(np.abs(np.diag(R)) > 1e-10 * abs(R[0, 0])))
-        return Q[:, :rank]
+        low = _orthonormal(np.column_stack(cols[:3]), np.zeros((k, 0)))
+        return np.hstack([low, _orthonormal(np.column_stack(cols[3:] or [np.zeros(k)]),
+                                            low)]), low.shape[1]
+
+
+def _orthonormal(A: np.ndarray, against: np.ndarray) -> np.ndarray:
+    """An orthonormal basis of the columns of A orthogonal to the orthonormal ``against``.
+
+    Projected twice, then pivoted QR; directions below 1e-10 of the largest are dropped.
+    """
+    norm = np.abs(A).max(initial=0.0)
+    for _ in range(2):
+        A = A - against @ (against.T @ A)
+    Q, R, _ = scipy.linalg.qr(A, mode="economic", pivoting=True)
+    rank = int(np.sum(np.abs(np.diag(R)) > 1e-10 * max(norm, 1e-300))) if R.size else 0
+    return Q[:, :rank]
+
+
+def rigid_extensions(problem: Problem, field: _NormalField, V: np.ndarray,
+                     fields: np.ndarray) -> np.ndarray | None:
+    """E N A for normal fields A of degree ≤ 1 from the constraint modes, or None.
+
+    On a planar interface n (α + β s + γ t) is a rigid motion of the interface, so its
+    harmonic extension (other interface clamped) is V_s C, with C the rigid motion
+    (6 coefficients) that reproduces it: no solve.  None if the rigid motions do not
+    reproduce the fields to 1e-12 (an interface that is planar only within the
+    planarity tolerance).
+    """
+    cols = slice(0, 6) if field.side == "p" else slice(6, 12)
+    comm = problem.comm
+    G = np.vstack(comm.allgather(rigid_interface_values(problem, field.side)[field.dofs]))
+    F = np.vstack(comm.allgather(field.scatter(fields)[field.dofs]))
+    C = np.linalg.lstsq(G, F, rcond=None)[0]
+    if np.linalg.norm(G @ C - F) > 1e-12 * np.linalg.norm(F):
+        return None
+    return V[:, cols] @ C
 
 
 class _Extension:
@@ -203,11 +241,11 @@ def warping_modes(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, sides: list[s
     u_rigid = np.column_stack([V[:, ROTATION_COLUMNS[f.side]] @ f.n for f in fields])
     K_rigid = ext.rows.product_rows(u_rigid)
     rhs = [-f.normal_part(K_rigid[:, [j]])[:, 0] for j, f in enumerate(fields)]
-    Z = [f.coarse_space(coarse_degree) for f in fields]
+    Z, known = _coarse_spaces(problem, fields, V, coarse_degree, ext.rows)
     precs = []
     try:
         precs = _preconditioners(problem, fields, layer)
-        solver = LockstepDPCG(ext, rhs, precs, Z)
+        solver = LockstepDPCG(ext, rhs, precs, Z, known)
         _, extensions, its, res = solver.solve(rtol, max_it)
     finally:
         ext.destroy()
@@ -231,6 +269,18 @@ def warping_modes(problem: Problem, ksp: PETSc.KSP, V: np.ndarray, sides: list[s
             for j, f in enumerate(fields)]
 
 
+def _coarse_spaces(problem: Problem, fields: list[_NormalField], V: np.ndarray, degree: int,
+                   rows: InterfaceRows):
+    """Per side the deflation space Z and (S_N, E) of its rigid columns (None: solve them)."""
+    Z, known = [], []
+    for f in fields:
+        z, low = f.coarse_space(degree)
+        ez = rigid_extensions(problem, f, V, z[:, :low]) if low else None
+        Z.append(z)
+        known.append(None if ez is None else (f.normal_part(rows.product_rows(ez)), ez))
+    return Z, known
+
+
 class LockstepDPCG:
     """Deflated PCG for several systems S_j x_j = b_j at once, with the extensions E x_j.
 
@@ -243,18 +293,38 @@ class LockstepDPCG:
     stops moving.  The product also returns the extension E p of each direction, so
     E x = Σ α E p (+ the coarse part) is accumulated and the modes need no final solve.
 
-    Passes over the factor: one for S Z (skipped without a coarse space) and one per step.
+    ``known``: per system None or (S_j Z_j', E_j Z_j') for the first columns Z_j' of Z_j,
+    computed elsewhere (the rigid fields, from the constraint modes); only the others are
+    extended.
+
+    Passes over the factor: one for S Z (skipped when every column is known) and one per
+    step.
     """
 
-    def __init__(self, ext, rhs, precs, Z):
+    def __init__(self, ext, rhs, precs, Z, known=None):
         self.ext, self.b, self.precs, self.Z = ext, rhs, precs, Z
+        self.known = known or [None] * len(rhs)
         self.stalled = [False] * len(rhs)
+
+    def _coarse_products(self):
+        """S_j Z_j and E_j Z_j of every system, solving only the columns not known."""
+        done = [0 if k is None else k[0].shape[1] for k in self.known]
+        rest = [z[:, d:] for z, d in zip(self.Z, done, strict=True)]
+        if sum(r.shape[1] for r in rest):
+            SZ, EZ = self.ext.schur_extend(rest)
+        else:
+            SZ, EZ = list(rest), [None] * len(rest)
+        for j, k in enumerate(self.known):
+            if k is not None:
+                SZ[j] = np.hstack([k[0], SZ[j]])
+                EZ[j] = k[1] if EZ[j] is None else np.hstack([k[1], EZ[j]])
+        return SZ, EZ
 
     def _start(self):
         """x, E x, r of the coarse solution, and the coarse data (E⁻¹ factor, S Z)."""
         n = len(self.b)
         if sum(z.shape[1] for z in self.Z):
-            SZ, EZ = self.ext.schur_extend(self.Z)
+            SZ, EZ = self._coarse_products()
         else:
             SZ, EZ = self.Z, [None] * n
         self.SZ = SZ
