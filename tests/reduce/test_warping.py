@@ -179,3 +179,37 @@ def test_lockstep_deflated_pcg_solves_spd_systems(m):
         exact = np.linalg.solve(S, bj)
         assert np.abs(xj - exact).max() < 1e-6 * np.abs(exact).max()
         assert np.abs(exj - E @ xj).max() < 1e-10 * np.abs(E @ xj).max()
+
+
+@pytest.mark.parametrize("node", [None, [0.0, 0.003, -0.01]])
+def test_rigid_deflation_fields_come_from_the_constraint_modes(node):
+    """E N z for the fields 1, s, t of the deflation space equals their solved extension.
+
+    The rigid combination of V is used instead of a solve (3 columns per side fewer in
+    the deflation solve); also with a boundary node off the interface plane, where
+    every in-plane rotation brings a tangential translation along.
+    """
+    from reduce import solvers
+    from reduce.modes.constraint import constraint_modes, solve_dirichlet
+    from reduce.modes.warping import _NormalField, rigid_extensions
+    from reduce.problem import build_problem
+    from reduce.spec import spec_from_dict
+
+    spec = spec_dict(warping=(True, True))
+    if node is not None:
+        spec["interface"]["q"]["node"] = [L + node[0], node[1], node[2]]
+    problem = build_problem(sheet(), spec_from_dict(spec))
+    ksp = solvers.make_cholesky_ksp(problem.K_clamped, prefix="t_rigid_")
+    try:
+        V = constraint_modes(problem, ksp)
+        for side in ("p", "q"):
+            field = _NormalField(problem, side)
+            Z, low = field.coarse_space(4)
+            assert (Z.shape[1], low) == (15, 3)
+            assert np.abs(Z.T @ Z - np.eye(15)).max() < 1e-12
+            known = rigid_extensions(problem, field, V, Z[:, :low])
+            solved = solve_dirichlet(problem, ksp, field.scatter(Z[:, :low]))
+            assert np.abs(known - solved).max() < 1e-10 * np.abs(solved).max()
+    finally:
+        ksp.destroy()
+        problem.destroy()
