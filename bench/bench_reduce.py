@@ -95,6 +95,8 @@ PAIR_BEGIN = "<!-- bench_reduce before-after: begin -->"
 PAIR_END = "<!-- bench_reduce before-after: end -->"
 WARP_BEGIN = "<!-- bench_reduce warping: begin -->"
 WARP_END = "<!-- bench_reduce warping: end -->"
+SCALE_BEGIN = "<!-- bench_reduce scale: begin -->"
+SCALE_END = "<!-- bench_reduce scale: end -->"
 
 
 def worker(spec_path: str) -> None:
@@ -387,12 +389,15 @@ def update_docs(path: Path, results: list[dict], which: str = "main") -> None:
 
     The before/after table is rewritten only when the results have pairs (``--before``)
     and the page has its markers.  ``which = "warping"`` rewrites the warping table only,
-    ``"pairs"`` the before/after table only.
+    ``"pairs"`` the before/after table only, ``"scale"`` the table of the large runs (the
+    main table's columns, its own markers).
     """
     text = path.read_text()
-    if which in ("warping", "pairs"):
-        begin, end, body = (WARP_BEGIN, WARP_END, warping_table) if which == "warping" else \
-            (PAIR_BEGIN, PAIR_END, pair_table)
+    markers = {"warping": (WARP_BEGIN, WARP_END, warping_table),
+               "pairs": (PAIR_BEGIN, PAIR_END, pair_table),
+               "scale": (SCALE_BEGIN, SCALE_END, table)}
+    if which in markers:
+        begin, end, body = markers[which]
         if begin not in text or end not in text:
             raise SystemExit(f"{path}: no {begin} ... {end} markers")
         path.write_text(_replace(text, begin, end, body(results)))
@@ -452,9 +457,10 @@ def main() -> None:
                    help="solver.warping_coarse_degree (polynomial deflation of the warping CG)")
     p.add_argument("--warping-layer", type=float, nargs="+", default=[None],
                    help="solver.warping_layer of each case (0: Jacobi, the warping CG before)")
-    p.add_argument("--table", choices=("main", "warping", "pairs"), default="main",
+    p.add_argument("--table", choices=("main", "warping", "pairs", "scale"),
+                   default="main",
                    help="which table --docs rewrites (warping: the W_d before/after table; "
-                        "pairs: the --before table)")
+                        "pairs: the --before table; scale: the 1M/2M table)")
     p.add_argument("--eigen-method", default="block-lanczos",
                    choices=("block-lanczos", "krylov-schur"), help="solver.eigen_method")
     p.add_argument("--before", default=None, metavar="COMMIT",
