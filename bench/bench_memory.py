@@ -26,6 +26,8 @@ from pathlib import Path
 from bench_reduce import _load, _replace, _seconds, run_case
 
 BEGIN, END = "<!-- bench_memory table: begin -->", "<!-- bench_memory table: end -->"
+SCALE_BEGIN = "<!-- bench_memory scale: begin -->"
+SCALE_END = "<!-- bench_memory scale: end -->"
 
 #: The named settings: (solver.blr, more [solver] lines).
 SETTINGS = {
@@ -79,6 +81,8 @@ def main() -> None:
     p.add_argument("--ooc-dir", type=Path, default=None, help="solver.out_of_core_dir")
     p.add_argument("--out", type=Path, default=None, help="write all results as JSON")
     p.add_argument("--docs", type=Path, default=None, help="rewrite the table of this page")
+    p.add_argument("--table", choices=("main", "scale"), default="main",
+                   help="which table --docs rewrites (scale: the 1M/2M rows)")
     p.add_argument("--from-json", type=Path, default=None, help="results of an earlier --out")
     args = p.parse_args()
     results = json.loads(args.from_json.read_text()) if args.from_json else []
@@ -95,10 +99,11 @@ def main() -> None:
                 args.out.write_text(json.dumps(results, indent=2))
     if args.docs:
         text = args.docs.read_text()
-        if BEGIN not in text or END not in text:
-            raise SystemExit(f"{args.docs}: no {BEGIN} ... {END} markers")
+        begin, end = (SCALE_BEGIN, SCALE_END) if args.table == "scale" else (BEGIN, END)
+        if begin not in text or end not in text:
+            raise SystemExit(f"{args.docs}: no {begin} ... {end} markers")
         body = "\n".join([HEADER] + [row(r) for r in results])
-        args.docs.write_text(_replace(text, BEGIN, END, body))
+        args.docs.write_text(_replace(text, begin, end, body))
 
 
 if __name__ == "__main__":
