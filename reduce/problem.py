@@ -4,8 +4,9 @@
 local frame (Sect. 2.1.1), moves the mesh coordinates to the local frame (origin at
 p, axes ēX, ēY, ēZ; so every displacement component below is a local one), and
 assembles K̄_FEM and M̄_FEM (once each, with the quadrature degrees of
-:func:`reduce.quadrature.choose`: exact for straight-sided cells) and derives their
-copies with both interfaces clamped (:func:`reduce.operators.clamped`).
+:func:`reduce.quadrature.choose`: exact for straight-sided cells) and derives the copy of
+K with both interfaces clamped (:func:`reduce.operators.clamped`; the clamped M is applied
+as M with the clamped entries masked, not stored).
 :meth:`Problem.destroy` gives the caller's mesh its coordinates back (bit for bit), and
 so does a failure inside :func:`build_problem`.
 """
@@ -56,7 +57,10 @@ class Problem:
         cmesh: the component mesh (coordinates now in the local frame).
         V: the vector Lagrange space.
         K, M: unconstrained K̄_FEM and M̄_FEM.
-        K_clamped, M_clamped: both interfaces clamped (diagonal 1 and 0 on their rows).
+        K_clamped: both interfaces clamped (diagonal 1 on their rows).  The clamped mass
+            is not stored (it would be a fourth matrix as large as K): products with it are
+            M with the clamped entries masked (:attr:`free_mask`), and
+            :meth:`clamped_mass` makes the matrix for whoever needs one.
         interfaces: side -> Interface (local frame).
         dofs: side -> InterfaceDofs.
         l0, R0, r_p, r_q: reference length, initial orientation, boundary nodes (global).
@@ -71,7 +75,6 @@ class Problem:
     K: PETSc.Mat
     M: PETSc.Mat
     K_clamped: PETSc.Mat
-    M_clamped: PETSc.Mat
     interfaces: dict[str, Interface]
     dofs: dict[str, InterfaceDofs]
     l0: float
@@ -102,9 +105,24 @@ class Problem:
         """Owned DOFs of both interfaces."""
         return np.concatenate([self.dofs["p"].dofs, self.dofs["q"].dofs])
 
+    @property
+    def free_mask(self) -> np.ndarray:
+        """1 on the owned DOFs that are not clamped, 0 on the clamped ones (n_owned,)."""
+        mask = np.ones(self.n_owned)
+        mask[self.clamped_dofs] = 0.0
+        return mask
+
+    def clamped_mass(self) -> PETSc.Mat:
+        """M with both interfaces clamped (rows and columns cleared, 0 on the diagonal).
+
+        A new matrix, the caller's to destroy; ``diag(free_mask) M diag(free_mask)``
+        applied to a block gives the same numbers bit for bit.
+        """
+        return operators.clamped(self.M, self.clamped_dofs, 0.0)
+
     def destroy(self) -> None:
         """Free the PETSc matrices and move the mesh back to the caller's coordinates."""
-        for A in (self.K, self.M, self.K_clamped, self.M_clamped):
+        for A in (self.K, self.M, self.K_clamped):
             A.destroy()
         self.cmesh.mesh.geometry.x[:] = self.global_x
 
@@ -140,8 +158,7 @@ def build_problem(cmesh: ComponentMesh, spec: Spec) -> Problem:
         K = operators.assemble(quadrature.with_degree(forms[0], quad.K))
         M = operators.assemble(quadrature.with_degree(forms[1], quad.M))
         clamped = np.concatenate([dofs["p"].dofs, dofs["q"].dofs])
-        matrices = {"K": K, "M": M, "K_clamped": operators.clamped(K, clamped, 1.0),
-                    "M_clamped": operators.clamped(M, clamped, 0.0)}
+        matrices = {"K": K, "M": M, "K_clamped": operators.clamped(K, clamped, 1.0)}
     except BaseException:
         mesh.geometry.x[:] = global_x
         raise

@@ -39,11 +39,15 @@ class LanczosResult:
 
 
 class Pencil:
-    """K, M of the clamped component, T = K⁻¹ M through the factor, M inner products."""
+    """K, M of the clamped component, T = K⁻¹ M through the factor, M inner products.
+
+    ``M`` is the unconstrained mass; :meth:`M_times` applies the clamped one.
+    """
 
     def __init__(self, problem: Problem, ksp: Factor | PETSc.KSP):
         self.problem, self.factor = problem, as_factor(ksp)
-        self.K, self.M = problem.K_clamped, problem.M_clamped
+        self.K, self.M = problem.K_clamped, problem.M
+        self.free = problem.free_mask[:, None]
         self.block_solves = self.columns = 0
 
     def solve(self, MX: np.ndarray) -> np.ndarray:
@@ -54,8 +58,8 @@ class Pencil:
         return out
 
     def M_times(self, X: np.ndarray) -> np.ndarray:
-        """M X."""
-        return linalg.apply(self.M, X)
+        """M_clamped X, as M with the clamped entries masked (the same numbers bit for bit)."""
+        return self.free * linalg.apply(self.M, self.free * X)
 
     def gram(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
         """Xᵀ Y summed over ranks."""

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from reduce_fixtures import box_mesh, gmsh_box, spec_dict
 
-from reduce import operators, quadrature
+from reduce import linalg, operators, quadrature
 from reduce.problem import build_problem
 from reduce.spec import spec_from_dict
 
@@ -47,14 +47,16 @@ def _csr_differences(A: PETSc.Mat, B: PETSc.Mat) -> tuple[int, float]:
 def check_clamped_equal_bc_assembly(cmesh) -> dict:
     """Compare both clamped matrices with the Dirichlet assemblies; return the numbers."""
     problem = build_problem(cmesh, spec_from_dict(spec_dict()))
+    mass = problem.clamped_mass()
     try:
-        found = {}
+        found = {"M_masked": _masked_product_difference(problem, mass)}
+        matrices = {"K": problem.K_clamped, "M": mass}
         for name, form, diagonal in (
                 ("K", operators.stiffness_form(problem.V, problem.coefficients), 1.0),
                 ("M", operators.mass_form(problem.V, problem.coefficients), 0.0)):
             form = quadrature.with_degree(form, getattr(problem.quadrature, name))
             ref = _bc_assembled(problem, form, diagonal)
-            found[name] = _csr_differences(getattr(problem, f"{name}_clamped"), ref)
+            found[name] = _csr_differences(matrices[name], ref)
             clamped = problem.clamped_dofs + ref.getOwnershipRange()[0]
             diag = ref.getDiagonal().getArray()[problem.clamped_dofs]
             found[f"{name}_diagonal"] = problem.comm.allreduce(
@@ -62,11 +64,23 @@ def check_clamped_equal_bc_assembly(cmesh) -> dict:
             found[f"{name}_rows"] = problem.comm.allreduce(len(clamped))
             ref.destroy()
     finally:
+        mass.destroy()
         problem.destroy()
     return found
 
 
+def _masked_product_difference(problem, mass) -> float:
+    """Largest |M_clamped X − D M D X| (D = diag(free_mask)): the masked product normal
+    modes use instead of a stored clamped mass (all ranks)."""
+    X = np.random.default_rng(3).standard_normal((problem.n_owned, 5))
+    D = problem.free_mask[:, None]
+    masked = D * linalg.apply(problem.M, D * X)
+    diff = float(np.abs(linalg.apply(mass, X) - masked).max(initial=0.0))
+    return problem.comm.allreduce(diff, op=MPI.MAX)
+
+
 def _assert_equal(found: dict) -> None:
+    assert found["M_masked"] == 0.0  # bit for bit
     for name in ("K", "M"):
         assert tuple(found[name]) == (0, 0.0), name  # same pattern, same values bit for bit
         assert found[f"{name}_diagonal"] == 0.0  # the reference really is clamped
