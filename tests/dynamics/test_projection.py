@@ -196,6 +196,8 @@ def _check_defaults(kind, t_end):
         if rho == 1.0:
             assert inv.energy_drift < 1e-6
             assert inv.projected == "linear momentum, angular momentum, energy"
+            assert inv.summary()[-1].startswith("projected after every step: linear momentum")
+            assert 0.0 < inv.energy_correction < 1e-2 and 0.0 < inv.angular_correction < 1e-2
         else:    # numerical damping of the stiff modes is by design, not undone
             assert inv.projected == "linear momentum, angular momentum"
             assert inv.energy[-1] < inv.energy[0]
