@@ -167,8 +167,9 @@ class Identification:
         fit_residual: of the Hessian fit on the samples (:class:`~higher_order_fit.PlaneFit`).
         quadratic_check: ‖L⁻¹(H(0) − S)L⁻ᵀ‖₂, the measured Hessian at e = 0 against S.
         path_errors: per exact-path point (not used in the fit), ‖L⁻¹(H_model − H)L⁻ᵀ‖₂ and
-            the same for the linear model (H = S), and the dual-norm error of σ, polynomial
-            and linear: (n_path, 4).
+            the same for the linear model (H = S), the dual-norm error of σ, polynomial and
+            linear, and the condensed twist stiffness of the solid and of the polynomial
+            relative to S's: (n_path, 6), columns :data:`ERROR_COLUMNS`.
         solves: enforced-deformation solves.
     """
 
@@ -182,51 +183,136 @@ class Identification:
     path_errors: np.ndarray
     solves: int
 
+    def save(self, path) -> None:
+        """Write the fields to an .npz file."""
+        from pathlib import Path
+
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        np.savez(path, **dataclasses.asdict(self))
+
+    @classmethod
+    def load(cls, path) -> Identification:
+        """Read what :meth:`save` wrote."""
+        z = np.load(path)
+        values = {f.name: z[f.name] for f in dataclasses.fields(cls)}
+        for name in ("fit_residual", "quadratic_check"):
+            values[name] = float(values[name])
+        values["solves"] = int(values["solves"])
+        return cls(**values)
+
+
+#: Columns of :attr:`Identification.path_errors`.
+ERROR_COLUMNS = ("H poly", "H linear", "sigma poly", "sigma linear", "twist solid / S",
+                 "twist poly / S")
+#: Index of the torsion deformation ε2 in e.
+TORSION = 1
+
+
+def condensed(H: np.ndarray, keep: int) -> float:
+    """The stiffness of coordinate ``keep`` with all others free (statically condensed)."""
+    o = [i for i in range(len(H)) if i != keep]
+    return float(H[keep, keep] - H[keep, o] @ np.linalg.solve(H[np.ix_(o, o)], H[o, keep]))
+
 
 def _errors(S, C, Q, m: Measurement) -> np.ndarray:
-    """Hessian and σ errors of the polynomial and of the linear model at a measurement."""
+    """Hessian and σ errors of the polynomial and of the linear model at a measurement.
+
+    Also the condensed twist stiffness (ε2, every other coordinate free) of the solid and of
+    the polynomial, relative to that of S (:data:`ERROR_COLUMNS`).
+    """
     Li = np.linalg.inv(np.linalg.cholesky(S))
-    h_err = [np.linalg.norm(Li @ (h - m.hessian) @ Li.T, 2)
-             for h in (hf.hessian(S, C, Q, m.e), S)]
+    hp = hf.hessian(S, C, Q, m.e)
+    h_err = [np.linalg.norm(Li @ (h - m.hessian) @ Li.T, 2) for h in (hp, S)]
     ref = np.linalg.norm(Li @ m.gradient)
     s_err = [np.linalg.norm(Li @ (g - m.gradient)) / ref
              for g in (hf.gradient(S, C, Q, m.e), S @ m.e)]
-    return np.array(h_err + s_err)
+    k0 = condensed(S, TORSION)
+    twist = [condensed(m.hessian, TORSION) / k0, condensed(hp, TORSION) / k0]
+    return np.array(h_err + s_err + twist)
 
 
-def identify(sec: Section, fit_e: np.ndarray, check_e: np.ndarray, n_directions: int = 2,
-             offset: float = 0.1, progress=None) -> Identification:
-    """C and Q of one section from enforced deformations on its load plane (module docstring).
+@dataclasses.dataclass(frozen=True)
+class Samples:
+    """The measurements of one section: fit samples and check points (not fitted).
+
+    Attributes:
+        e, gradient, hessian: (n, k), (n, k), (n, k, k) of the fit samples.
+        check_e, check_gradient, check_hessian: the same at the check points.
+    """
+
+    e: np.ndarray
+    gradient: np.ndarray
+    hessian: np.ndarray
+    check_e: np.ndarray
+    check_gradient: np.ndarray
+    check_hessian: np.ndarray
+
+    def save(self, path) -> None:
+        """Write the arrays to an .npz file."""
+        np.savez(path, **dataclasses.asdict(self))
+
+    @classmethod
+    def load(cls, path) -> Samples:
+        """Read what :meth:`save` wrote."""
+        z = np.load(path)
+        return cls(**{f.name: z[f.name] for f in dataclasses.fields(cls)})
+
+
+def sample(sec: Section, fit_e: np.ndarray, check_e: np.ndarray, n_directions: int = 2,
+           offset: float = 0.1, progress=None) -> Samples:
+    """Enforce the fit samples and the check points on the section's solid.
 
     Args:
         sec: the section's experiment.
         fit_e: (n, k) its coordinates at the exact path's points used in the fit.
         check_e: (n', k) the same at other points of the path (the validation).
-        n_directions: principal directions of the path kept as the load plane.
+        n_directions: principal directions of the path that span the sampled plane.
         offset: the samples off the path (:func:`path_samples`).
         progress: a callable taking a line of progress, or None.
     """
     S = sec.S
-    D, sv = hf.directions(S, np.vstack([fit_e, check_e]), n_directions)
+    D, _ = hf.directions(S, np.vstack([fit_e, check_e]), n_directions)
     amp = np.abs(fit_e @ S @ D).max(axis=0)
-    points = path_samples(fit_e @ S @ D, offset)
-    s_path = check_e @ S @ D
     done: list[tuple[np.ndarray, Measurement]] = []
-    for s in points:
+
+    def run(s, e):
         near = min(done, key=lambda d: np.linalg.norm((d[0] - s) / amp)) if done else None
-        m = measure(sec, D @ s, start=None if near is None else near[1].interior)
-        done.append((s, m))
+        m = measure(sec, e, start=None if near is None else near[1].interior)
         if progress is not None:
-            progress(f"higher order: sample {len(done)}/{len(points)} s = {np.round(s / amp, 2)}")
-    zero = next(m for s, m in done if not np.any(s))
+            progress(f"higher order: sample {len(done) + 1}, s = {np.round(s / amp, 2)}")
+        return m
+
+    for s in path_samples(fit_e @ S @ D, offset):
+        done.append((s, run(s, D @ s)))
+    fit = [m for _, m in done]
+    check = [run(s, e) for s, e in zip(check_e @ S @ D, check_e, strict=True)]
+    return Samples(*(np.array([getattr(m, a) for m in ms]) for ms in (fit, check)
+                     for a in ("e", "gradient", "hessian")))
+
+
+def identify(sec: Section, samples: Samples, n_directions: int = 2,
+             shortening: bool = True) -> Identification:
+    """C and Q of one section from its samples (module docstring).
+
+    With ``shortening`` the fit is made in ẽ (:class:`~higher_order_fit.Shortening`) and
+    expanded back into e; without, directly in e.
+    """
+    S = sec.S
+    sh = hf.Shortening.of(sec.coordinates.l0, len(S)) if shortening else None
+    pts = [(e, g, h) for e, g, h in zip(samples.e, samples.gradient, samples.hessian,
+                                         strict=True)]
+    if sh is not None:
+        pts = [sh.forward(*p) for p in pts]
+    et = np.array([p[0] for p in pts])
+    D, sv = hf.directions(S, et, n_directions)
+    zero = int(np.argmin(np.abs(samples.e).sum(axis=1)))
     Li = np.linalg.inv(np.linalg.cholesky(S))
-    quad = float(np.linalg.norm(Li @ (zero.hessian - S) @ Li.T, 2))
-    fit = hf.fit_hessians(S, np.array([s for s, _ in done]), np.array([m.hessian for _, m in done]))
+    quad = float(np.linalg.norm(Li @ (samples.hessian[zero] - S) @ Li.T, 2))
+    fit = hf.fit_hessians(S, et @ S @ D, np.array([p[2] for p in pts]))
     C, Q = hf.complete(S, D, fit)
-    errors = []
-    for e, sp in zip(check_e, s_path, strict=True):
-        near = min(done, key=lambda d: np.linalg.norm((d[0] - sp) / amp))
-        errors.append(_errors(S, C, Q, measure(sec, e, start=near[1].interior)))
-    rng = np.abs(np.array([m.e for _, m in done])).max(axis=0)
-    return Identification(sec.indices, C, Q, rng, sv, fit.residual, quad, np.array(errors),
-                          len(done) + len(check_e))
+    if sh is not None:
+        C, Q = sh.to_e(S, C, Q)
+    errors = [_errors(S, C, Q, Measurement(e, 0.0, g, h, np.zeros(0))) for e, g, h in
+              zip(samples.check_e, samples.check_gradient, samples.check_hessian, strict=True)]
+    return Identification(sec.indices, C, Q, np.abs(samples.e).max(axis=0), sv, fit.residual,
+                          quad, np.array(errors), len(samples.e) + len(samples.check_e))

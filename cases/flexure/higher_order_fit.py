@@ -105,6 +105,55 @@ def fit_hessians(S: np.ndarray, s: np.ndarray, H: np.ndarray) -> PlaneFit:
                     float(res / ref) if ref > 0 else 0.0)
 
 
+@dataclasses.dataclass(frozen=True)
+class Shortening:
+    """ẽ = e + q(e) u₁ with q = ½ eᵀ P e: ε1 made the second-order elongation of notes §2a.
+
+    q = (2ε3² + ε3ε4 + 2ε4² + 2ε5² + ε5ε6 + 2ε6²) / (30 l0), the chord shortening of a
+    section bent by cubic lateral deflections (:mod:`dynamics.elements.beam_strains`).  In
+    ẽ the large axial stiffness no longer couples to the bending through the chord, so the
+    remaining energy is much closer to quadratic; :meth:`to_e` expands the energy back into
+    a quartic in e.
+
+    Attributes:
+        P: (k, k) the symmetric matrix of q, nonzero in the (ε3, ε4) and (ε5, ε6) blocks.
+    """
+
+    P: np.ndarray
+
+    @classmethod
+    def of(cls, l0: float, k: int) -> Shortening:
+        """The map for a section of length l0 and k coordinates (ε first)."""
+        P = np.zeros((k, k))
+        block = np.array([[4.0, 1.0], [1.0, 4.0]]) / (30.0 * l0)
+        for i in (2, 4):
+            P[i:i + 2, i:i + 2] = block
+        return cls(P)
+
+    def forward(self, e, gradient, hessian):
+        """ẽ, ∂U/∂ẽ and ∂²U/∂ẽ² from e, ∂U/∂e and ∂²U/∂e²."""
+        e = np.asarray(e, float)
+        J = np.eye(len(e))
+        J[0] += self.P @ e
+        et = e.copy()
+        et[0] += 0.5 * e @ self.P @ e
+        g = np.linalg.solve(J.T, gradient)
+        Ji = np.linalg.inv(J)
+        return et, g, Ji.T @ (hessian - g[0] * self.P) @ Ji
+
+    def to_e(self, S, Ct, Qt) -> tuple[np.ndarray, np.ndarray]:
+        """C and Q in e of U = ½ ẽᵀSẽ + C̃ẽ³/6 + Q̃ẽ⁴/24, terms of degree > 4 dropped.
+
+        ½ ẽᵀSẽ is exactly ½ eᵀSe + ½ (eᵀPe)(S₁·e) + ⅛ S₁₁ (eᵀPe)²; C̃ẽ³/6 adds
+        ¼ (eᵀPe)(eᵀC̃₁e) to the quartic.
+        """
+        P = self.P
+        C = Ct + 3.0 * symmetrize(np.einsum("ij,k->ijk", P, S[0]))
+        Q = Qt + 3.0 * S[0, 0] * symmetrize(np.einsum("ij,kl->ijkl", P, P)) \
+            + 6.0 * symmetrize(np.einsum("ij,kl->ijkl", P, Ct[0]))
+        return symmetrize(C), symmetrize(Q)
+
+
 def _symmetric_fill(blocks: np.ndarray, n: int, k: int) -> np.ndarray:
     """The symmetric tensor whose entries with the leading indices of ``blocks`` (< n) are known.
 

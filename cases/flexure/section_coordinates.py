@@ -114,21 +114,23 @@ def relative_pose(x_p, pose_p, x_q, pose_q) -> tuple[np.ndarray, np.ndarray]:
     return c, angles(rp.T @ rq)
 
 
-def exact_path(model, moments: Sequence[float], substeps: int = 2) -> list[np.ndarray]:
-    """Each section's b = (c, θ, η_p, η_q) at every M of ``moments`` (ascending |M|).
+def exact_path(model, moments: Sequence[float], substeps: int = 2
+               ) -> tuple[list[np.ndarray], np.ndarray]:
+    """Each section's b = (c, θ, η_p, η_q) at every M of ``moments`` (ascending |M|), and ϕ.
 
     ``model`` is a :class:`~cases.flexure.cut_constrained.CutConstrained` with all cuts held;
     its unknowns give the poses of the clamp (rest), the cuts and the end body.
 
     Returns:
-        one (len(moments), n_b) array per section, clamp side first.
+        one (len(moments), n_b) array per section, clamp side first; ϕ at each M [rad].
     """
     f = model.flexure
-    w, previous, rows = np.zeros(model.n), 0.0, []
+    w, previous, rows, phi = np.zeros(model.n), 0.0, [], []
     for m in moments:
         for s in range(1, substeps + 1):
             w, _ = model.solve(w, previous + (m - previous) * s / substeps)
         previous = m
+        phi.append(w[model.phi_index])
         poses = [(np.zeros(3), np.zeros(6), np.zeros(0))]
         for (nodes, _, _), sl in zip(model.cuts, model.cut_slices, strict=True):
             centre = model.X[nodes].mean(axis=0)
@@ -139,4 +141,4 @@ def exact_path(model, moments: Sequence[float], substeps: int = 2) -> list[np.nd
             c, th = relative_pose(xp, pp, xq, pq)
             row.append(np.concatenate([c, th, ep, eq]))
         rows.append(row)
-    return [np.array([r[k] for r in rows]) for k in range(len(rows[0]))]
+    return [np.array([r[k] for r in rows]) for k in range(len(rows[0]))], np.array(phi)

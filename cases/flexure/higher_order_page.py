@@ -1,0 +1,151 @@
+"""The page section on SE-CDH, the chain with cubic and quartic energy (docs/cases/flexure.md).
+
+``python -m cases.flexure.higher_order_page`` runs :mod:`cases.flexure.higher_order_study`
+(by default reading back what a run left in the work folder) for ν = 0.3 and, with
+``--nu0``, ν = 0, and replaces the section between its markers in flexure.md (or puts it
+after the cut-study section).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from cases.flexure import higher_order as ho
+from cases.flexure import higher_order_study as hs
+from cases.flexure.cut_study import _worst
+from cases.flexure.parameters import Flexure
+from superelement.atomic import write_text_atomic
+
+BEGIN, END = "<!-- higher-order:begin -->", "<!-- higher-order:end -->"
+#: Rows of the comparison, in order: (label, what it is).
+ROWS = (("FE|SE-CD", "FE, cuts held to SE-CD's coordinates (the exact energy on them)"),
+        ("SE-CD", "SE-CD, quadratic energy"),
+        ("SE-CDH", "SE-CDH, cubic + quartic energy"))
+#: Targets of issue 17 item 2: modes 1-4 within 2 %, ϕ(M) within 1 %.
+F_TARGET, PHI_TARGET = 0.02, 0.01
+
+
+def _p(v: float, d: int = 1) -> str:
+    return f"{100 * v:+.{d}f} %"
+
+
+def comparison(study: hs.Study) -> tuple[list[str], dict[str, tuple[np.ndarray, float]]]:
+    """Table lines of one study and the worst differences to FE per row label."""
+    rows, fe = study.rows, study.rows["FE"]
+    nu = f"{study.flexure.poisson:g}"
+    lines = [f"| {nu} | free FE model | {np.degrees(fe.phi[0]):.2f} / "
+             f"{np.degrees(fe.phi[-1]):.2f} | "
+             + " | ".join(f"{f:.4g} Hz" for f in fe.frequencies[len(fe.phi) // 2]) + " | |"]
+    worst = {}
+    for label, what in ROWS:
+        r = rows[label]
+        worst[label] = _worst(r, fe)
+        rel, phi = worst[label]
+        lines.append(f"| {nu} | {what} | {np.degrees(r.phi[0]):.2f} / "
+                     f"{np.degrees(r.phi[-1]):.2f} | " + " | ".join(_p(x) for x in rel)
+                     + f" | {_p(phi)} |")
+    return lines, worst
+
+
+def fit_table(study: hs.Study) -> list[str]:
+    """One line per section: coordinates, solves, checks of the identification."""
+    out = []
+    for k, i in enumerate(study.identifications, 1):
+        e = i.path_errors
+        n = len(e) // 2
+        small, large = (e[[0, n]], e[[n - 1, 2 * n - 1]])  # |M| = 0.05 and 0.35 N m
+        out.append(
+            f"| {k} | {len(i.indices)} | {i.solves} | {i.quadratic_check:.1e} | "
+            f"{100 * i.fit_residual:.1f} % | {e[:, 0].max():.2f} / {e[:, 1].max():.1f} | "
+            f"{100 * e[:, 2].max():.0f} % / {100 * e[:, 3].max():.0f} % | "
+            f"{_p(small[:, 4].max() - 1, 0)} / {_p(small[:, 5].max() - 1, 0)} | "
+            f"{_p(large[:, 4].max() - 1, 0)} / {_p(large[:, 5].max() - 1, 0)} |")
+    return out
+
+
+def _verdict(worst) -> str:
+    rel, phi = worst["SE-CDH"]
+    f_ok, p_ok = np.abs(rel).max() <= F_TARGET, abs(phi) <= PHI_TARGET
+    return (f"modes 1–4 {'within' if f_ok else 'not within'} 2 % (worst "
+            f"{100 * np.abs(rel).max():.1f} %), ϕ(M) {'within' if p_ok else 'not within'} "
+            f"1 % (worst {100 * abs(phi):.1f} %)")
+
+
+def section(studies: list[hs.Study]) -> list[str]:
+    """The page section (Markdown lines) from the studies (ν = 0.3 first)."""
+    from cases.flexure.higher_order_text import FIT_HEADER, TEXT
+
+    table, verdicts, worsts = [], {}, {}
+    for st in studies:
+        lines, worst = comparison(st)
+        table += lines
+        verdicts[st.flexure.poisson] = _verdict(worst)
+        worsts[st.flexure.poisson] = worst
+    base = studies[0]
+    ids = base.identifications
+    nums = {"rows": "\n".join(table), "fits": "\n".join(fit_table(base)),
+            "fit_header": FIT_HEADER,
+            "verdict": verdicts[base.flexure.poisson],
+            "verdict0": verdicts.get(0.0, "not run"),
+            "cells": "×".join(map(str, base.cells)), "step": base.loads.step,
+            "top": base.loads.max_moment, "path_step": hs.PATH_STEP,
+            "k_inner": len(ids[1].indices), "k_outer": len(ids[0].indices),
+            "solves": sum(i.solves for i in ids), "sv": f"{ids[1].singular_values[2]:.3f}"
+            if len(ids[1].singular_values) > 2 else "n/a"}
+    w = worsts[base.flexure.poisson]
+    for label, key in (("FE|SE-CD", "bound"), ("SE-CD", "lin"), ("SE-CDH", "high")):
+        rel, phi = w[label]
+        nums[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
+        nums[f"{key}_2"] = _p(rel[1])
+        nums[f"{key}_phi"] = _p(phi)
+    return TEXT.format_map(nums).splitlines()
+
+
+def splice(page: str, lines: list[str]) -> str:
+    """The page with this section replaced, or put after the cut-study section."""
+    block = "\n".join([BEGIN, *lines, END])
+    if BEGIN in page and END in page:
+        return page[:page.index(BEGIN)] + block + page[page.index(END) + len(END):]
+    anchor = "<!-- cut-study:end -->"
+    i = page.index(anchor) + len(anchor) if anchor in page else len(page)
+    return page[:i] + "\n\n" + block + page[i:]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m cases.flexure.higher_order_page [--out DIR] [--docs DIR] [--no-reuse] [--nu0]``.
+
+    Returns:
+        0 (errors are raised).
+    """
+    from cases import common
+
+    parser = argparse.ArgumentParser(prog="python -m cases.flexure.higher_order_page",
+                                     description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/flexure", help="work folder")
+    parser.add_argument("--docs", default=str(Path(__file__).resolve().parents[2] / "docs"
+                                              / "cases"), help="folder with flexure.md")
+    parser.add_argument("--no-reuse", action="store_true", help="compute everything again")
+    parser.add_argument("--nu0", action="store_true", help="also the ν = 0 study")
+    args = parser.parse_args(argv)
+    say = common.progress_printer(False, sys.stderr, prefix="flexure: ")
+    base = Flexure()
+    studies = [hs.run(base, Path(args.out), not args.no_reuse, say)]
+    if args.nu0:
+        studies.append(hs.run(dataclasses.replace(base, poisson=0.0), Path(args.out),
+                              not args.no_reuse, say))
+    page = Path(args.docs) / "flexure.md"
+    write_text_atomic(page, splice(page.read_text() if page.exists() else "", section(studies)))
+    say(f"wrote {page}")
+    return 0
+
+
+__all__ = ["ho", "main", "section", "splice"]
+
+if __name__ == "__main__":
+    sys.exit(main())

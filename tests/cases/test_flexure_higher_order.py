@@ -1,0 +1,87 @@
+"""The higher-order energy of the flexure's sections (cases.flexure.higher_order), coarse mesh.
+
+References: the file's S (the measured Hessian at e = 0 is the static condensation of the
+same mesh), finite differences (the held section's reactions and Hessian), the nonlinear
+solid at path points not used in the fit, and the exactly condensed chain (the FE flexure
+with its cuts held to the same coordinates), whose ϕ(M) the chain with the terms must
+follow much closer than the chain without them.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from cases.flexure import compatible as cm
+from cases.flexure import higher_order as ho
+from cases.flexure import higher_order_study as hs
+from cases.flexure.parameters import Flexure, LoadPath, Resolution
+
+pytestmark = pytest.mark.petsc
+
+FLEX = Flexure()
+CELLS = (8, 2, 8)
+STEP = 0.1  # exact path: fitted at ±0.2, ±0.4 N m, checked at ±0.1, ±0.3 N m
+
+
+@pytest.fixture(scope="module")
+def coarse(tmp_path_factory):
+    work = tmp_path_factory.mktemp("higher_order")
+    resolution = Resolution(quarter_size=FLEX.length / CELLS[0], quarter_thickness=CELLS[1],
+                            fe_cells=CELLS)
+    sections = cm.reduce_quarters(FLEX, resolution, work, cm.Setup(), reuse=False)
+    paths = hs.exact_paths(FLEX, CELLS, sections, work, LoadPath(0.4, 0.2), False, step=STEP)
+    ids = hs.identify_sections(FLEX, CELLS, sections, paths, work, False)
+    return sections, paths, ids
+
+
+def test_held_section_derivatives_by_finite_differences(coarse):
+    sections, _, _ = coarse
+    sec = ho.section(FLEX, (2, 2, 8), sections.datas[1])
+    rng = np.random.default_rng(3)
+    b = rng.normal(size=sec.held.n_b) * np.r_[[1e-5] * 3, [2e-2] * 3, [1e-4] * (sec.held.n_b - 6)]
+    c = sec.held.condense(b, substeps=2)
+    db = 1e-5 * b
+    plus, minus = (sec.held.condense(b + s * db, start=c.interior) for s in (1, -1))
+    assert (plus.energy - minus.energy) / 2 == pytest.approx(c.gradient @ db, rel=1e-6)
+    column = (plus.gradient - minus.gradient) / 2
+    assert np.linalg.norm(column - c.hessian @ db) < 1e-6 * np.linalg.norm(c.hessian @ db)
+
+
+def test_quadratic_part_is_the_files_stiffness(coarse):
+    _, _, ids = coarse
+    assert max(i.quadratic_check for i in ids) < 1e-6
+
+
+def test_polynomial_follows_the_solid_off_the_fit_points(coarse):
+    _, _, ids = coarse
+    for i in ids:
+        # rows: M = -0.1, -0.3, +0.1, +0.3 (not fitted); columns: H poly, H linear, σ poly, σ lin
+        e = i.path_errors
+        assert np.all(e[:, 0] < 0.5 * e[:, 1])
+        assert np.all(e[:, 2] < 0.5 * e[:, 3])
+
+
+def test_terms_set_to_zero_give_the_linear_chain_exactly(coarse):
+    sections, _, ids = coarse
+    zero = [dataclasses.replace(i, cubic=0 * i.cubic, quartic=0 * i.quartic) for i in ids]
+    full = next(v for v in cm.variants(cm.Setup()) if v.label == "SE-CD")
+    loads = LoadPath(0.2, 0.2)
+    lin = hs.chain_curves(sections, full, loads)
+    off = hs.chain_curves(hs.with_terms(sections, zero), full, loads)
+    np.testing.assert_array_equal(off.phi, lin.phi)
+    np.testing.assert_array_equal(off.frequencies, lin.frequencies)
+
+
+def test_chain_follows_the_exactly_condensed_phi(coarse):
+    sections, paths, ids = coarse
+    full = next(v for v in cm.variants(cm.Setup()) if v.label == "SE-CD")
+    loads = LoadPath(0.3, 0.1)
+    lin = hs.chain_curves(sections, full, loads)
+    high = hs.chain_curves(hs.with_terms(sections, ids), full, loads)
+    for sign in (-1.0, 1.0):
+        exact = paths[sign][1][2]  # ϕ at |M| = 0.3 N m, a point not fitted
+        i = int(np.argmin(np.abs(lin.moment - sign * 0.3)))
+        gap_lin, gap_high = abs(lin.phi[i] / exact - 1), abs(high.phi[i] / exact - 1)
+        assert gap_lin > 0.01
+        assert gap_high < 0.3 * gap_lin
