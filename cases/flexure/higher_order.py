@@ -201,6 +201,10 @@ class Identification:
         return cls(**values)
 
 
+#: Weight of the reactions against the Hessians in the fit (`higher_order_fit.fit_derivatives`;
+#: 0: Hessians only).  Measured on the 16 × 2 × 16 flexure (SE-CDH's worst ϕ(M) error over
+#: the path): 0 → −10.8 %, 1 → −6.9 %, 10 → −1.8 %, 30 → −1.3 %, 100 → −1.1 %, 1000 → −1.1 %.
+GRADIENT_WEIGHT = 100.0
 #: Columns of :attr:`Identification.path_errors`.
 ERROR_COLUMNS = ("H poly", "H linear", "sigma poly", "sigma linear", "twist solid / S",
                  "twist poly / S")
@@ -291,27 +295,24 @@ def sample(sec: Section, fit_e: np.ndarray, check_e: np.ndarray, n_directions: i
 
 
 def identify(sec: Section, samples: Samples, n_directions: int = 2,
-             shortening: bool = True) -> Identification:
+             gradient_weight: float = GRADIENT_WEIGHT) -> Identification:
     """C and Q of one section from its samples (module docstring).
 
-    With ``shortening`` the fit is made in ẽ (:class:`~higher_order_fit.Shortening`) and
-    expanded back into e; without, directly in e.
+    The plane is spanned by the principal directions of the samples; the fit is that of
+    :func:`~higher_order_fit.fit_derivatives` (Hessians and reactions), or with
+    ``gradient_weight`` = 0 of :func:`~higher_order_fit.fit_hessians` (Hessians only).
     """
     S = sec.S
-    sh = hf.Shortening.of(sec.coordinates.l0, len(S)) if shortening else None
-    pts = [(e, g, h) for e, g, h in zip(samples.e, samples.gradient, samples.hessian,
-                                         strict=True)]
-    if sh is not None:
-        pts = [sh.forward(*p) for p in pts]
-    et = np.array([p[0] for p in pts])
-    D, sv = hf.directions(S, et, n_directions)
+    D, sv = hf.directions(S, samples.e, n_directions)
+    s = samples.e @ S @ D
     zero = int(np.argmin(np.abs(samples.e).sum(axis=1)))
     Li = np.linalg.inv(np.linalg.cholesky(S))
     quad = float(np.linalg.norm(Li @ (samples.hessian[zero] - S) @ Li.T, 2))
-    fit = hf.fit_hessians(S, et @ S @ D, np.array([p[2] for p in pts]))
+    if gradient_weight > 0:
+        fit = hf.fit_derivatives(S, D, s, samples.hessian, samples.gradient, gradient_weight)
+    else:
+        fit = hf.fit_hessians(S, s, samples.hessian)
     C, Q = hf.complete(S, D, fit)
-    if sh is not None:
-        C, Q = sh.to_e(S, C, Q)
     errors = [_errors(S, C, Q, Measurement(e, 0.0, g, h, np.zeros(0))) for e, g, h in
               zip(samples.check_e, samples.check_gradient, samples.check_hessian, strict=True)]
     return Identification(sec.indices, C, Q, np.abs(samples.e).max(axis=0), sv, fit.residual,

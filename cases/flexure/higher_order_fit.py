@@ -105,53 +105,46 @@ def fit_hessians(S: np.ndarray, s: np.ndarray, H: np.ndarray) -> PlaneFit:
                     float(res / ref) if ref > 0 else 0.0)
 
 
-@dataclasses.dataclass(frozen=True)
-class Shortening:
-    """ẽ = e + q(e) u₁ with q = ½ eᵀ P e: ε1 made the second-order elongation of notes §2a.
+def fit_derivatives(S: np.ndarray, D: np.ndarray, s: np.ndarray, H: np.ndarray,
+                    G: np.ndarray, weight: float = 1.0) -> PlaneFit:
+    """Joint least-squares fit of the Hessians H and the reactions G on the plane e = D s.
 
-    q = (2ε3² + ε3ε4 + 2ε4² + 2ε5² + ε5ε6 + 2ε6²) / (30 l0), the chord shortening of a
-    section bent by cubic lateral deflections (:mod:`dynamics.elements.beam_strains`).  In
-    ẽ the large axial stiffness no longer couples to the bending through the chord, so the
-    remaining energy is much closer to quadratic; :meth:`to_e` expands the energy back into
-    a quartic in e.
-
-    Attributes:
-        P: (k, k) the symmetric matrix of q, nonzero in the (ε3, ε4) and (ε5, ε6) blocks.
+    In the energy-scaled coordinates ê = Lᵀe (S = L Lᵀ) every entry of H − S and of
+    σ − S e is an equation in the unknown rows of A_a, B_ab (the monomials of
+    :func:`monomials` for H; for σ, ½ Σ s_a s_b A_a d_b + (1/6) Σ s_a s_b s_c B_ab d_c).  The
+    reaction equations get ``weight`` / max|s|.  Unlike the Hessians alone, this holds the
+    reactions on the path (e.g. the axial force of the bent section, which sets the stress
+    stiffening of its bending).
     """
-
-    P: np.ndarray
-
-    @classmethod
-    def of(cls, l0: float, k: int) -> Shortening:
-        """The map for a section of length l0 and k coordinates (ε first)."""
-        P = np.zeros((k, k))
-        block = np.array([[4.0, 1.0], [1.0, 4.0]]) / (30.0 * l0)
-        for i in (2, 4):
-            P[i:i + 2, i:i + 2] = block
-        return cls(P)
-
-    def forward(self, e, gradient, hessian):
-        """ẽ, ∂U/∂ẽ and ∂²U/∂ẽ² from e, ∂U/∂e and ∂²U/∂e²."""
-        e = np.asarray(e, float)
-        J = np.eye(len(e))
-        J[0] += self.P @ e
-        et = e.copy()
-        et[0] += 0.5 * e @ self.P @ e
-        g = np.linalg.solve(J.T, gradient)
-        Ji = np.linalg.inv(J)
-        return et, g, Ji.T @ (hessian - g[0] * self.P) @ Ji
-
-    def to_e(self, S, Ct, Qt) -> tuple[np.ndarray, np.ndarray]:
-        """C and Q in e of U = ½ ẽᵀSẽ + C̃ẽ³/6 + Q̃ẽ⁴/24, terms of degree > 4 dropped.
-
-        ½ ẽᵀSẽ is exactly ½ eᵀSe + ½ (eᵀPe)(S₁·e) + ⅛ S₁₁ (eᵀPe)²; C̃ẽ³/6 adds
-        ¼ (eᵀPe)(eᵀC̃₁e) to the quartic.
-        """
-        P = self.P
-        C = Ct + 3.0 * symmetrize(np.einsum("ij,k->ijk", P, S[0]))
-        Q = Qt + 3.0 * S[0, 0] * symmetrize(np.einsum("ij,kl->ijkl", P, P)) \
-            + 6.0 * symmetrize(np.einsum("ij,kl->ijkl", P, Ct[0]))
-        return symmetrize(C), symmetrize(Q)
+    s = np.atleast_2d(np.asarray(s, float))
+    n, k = s.shape[1], S.shape[0]
+    L = np.linalg.cholesky(S)
+    Li = np.linalg.inv(L)
+    Dh = L.T @ D
+    Hh = np.einsum("ij,njk,lk->nil", Li, np.asarray(H, float), Li) - np.eye(k)
+    Gh = (np.asarray(G, float) - s @ D.T @ S) @ Li.T
+    pairs = list(itertools.combinations_with_replacement(range(n), 2))
+    mono = monomials(s)                                      # (N, n_m)
+    nm = mono.shape[1]
+    lam = weight / np.abs(s).max()
+    w = np.zeros((len(s), nm, k))                            # σ design per unknown block
+    for a in range(n):
+        w[:, a] = 0.5 * s[:, a, None] * (s @ Dh.T)
+    for c, (a, b) in enumerate(pairs, start=n):
+        w[:, c] = (1.0 if a == b else 2.0) / 6.0 * (s[:, a] * s[:, b])[:, None] * (s @ Dh.T)
+    X = np.vstack([np.kron(mono, np.eye(k)), lam * w.reshape(len(s), nm * k)])
+    coef = np.empty((k, nm, k))
+    for i in range(k):
+        y = np.concatenate([Hh[:, i, :].ravel(), lam * Gh[:, i]])
+        coef[i] = np.linalg.lstsq(X, y, rcond=None)[0].reshape(nm, k)
+    blocks = np.einsum("ai,icj,bj->cab", L, coef, L)        # back to e: L X̂ Lᵀ
+    A = blocks[:n]
+    B = np.empty((n, n, k, k))
+    for c, (a, b) in enumerate(pairs, start=n):
+        B[a, b] = B[b, a] = blocks[c]
+    res = np.abs(np.einsum("nc,icj->nij", mono, coef) - Hh).max() / max(np.abs(Hh).max(), 1e-300)
+    return PlaneFit(0.5 * (A + A.transpose(0, 2, 1)), 0.5 * (B + B.transpose(0, 1, 3, 2)),
+                    float(res))
 
 
 def _symmetric_fill(blocks: np.ndarray, n: int, k: int) -> np.ndarray:

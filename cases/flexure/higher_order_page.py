@@ -89,7 +89,7 @@ def section(studies: list[hs.Study]) -> list[str]:
     base = studies[0]
     ids = base.identifications
     nums = {"rows": "\n".join(table), "fits": "\n".join(fit_table(base)),
-            "fit_header": FIT_HEADER,
+            "fit_header": FIT_HEADER, "weight": ho.GRADIENT_WEIGHT,
             "verdict": verdicts[base.flexure.poisson],
             "verdict0": verdicts.get(0.0, "not run"),
             "cells": "×".join(map(str, base.cells)), "step": base.loads.step,
@@ -102,8 +102,24 @@ def section(studies: list[hs.Study]) -> list[str]:
         rel, phi = w[label]
         nums[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
         nums[f"{key}_2"] = _p(rel[1])
+        nums[f"{key}_1"] = _p(rel[0])
         nums[f"{key}_phi"] = _p(phi)
+    nums.update(_twist(ids))
+    high = base.rows["SE-CDH"].frequencies / base.rows["FE"].frequencies - 1
+    nums["mid13"] = f"{100 * np.abs(high[1:-1][:, [0, 2]]).max():.1f} %"
     return TEXT.format_map(nums).splitlines()
+
+
+def _twist(ids: list[ho.Identification]) -> dict[str, str]:
+    """The twist-stiffness numbers of the text: inner section 2 and end section 1."""
+    inner, end = ids[1].path_errors, ids[0].path_errors
+    n = len(inner) // 2
+    small, large = n, 2 * n - 1  # +0.05 and +0.35 N m
+    gap = np.abs(end[:, 5] - end[:, 4]).max()
+    return {"tw_s05": _p(inner[small, 4] - 1, 0), "tw_s35": _p(inner[large, 4] - 1, 0),
+            "tw_p05": _p(inner[small, 5] - 1, 0), "tw_p35": _p(inner[large, 5] - 1, 0),
+            "end_s05": _p(end[small, 4] - 1, 0), "end_s35": _p(end[large, 4] - 1, 0),
+            "end_gap": f"{100 * gap:.1f} %"}
 
 
 def splice(page: str, lines: list[str]) -> str:

@@ -88,28 +88,34 @@ def exact_paths(flexure: Flexure, cells, sections: cm.Sections, work: Path, load
 
 def identify_sections(flexure: Flexure, cells, sections: cm.Sections,
                       paths: dict[float, tuple[list[np.ndarray], np.ndarray]], work: Path,
-                      reuse: bool, progress=None, shortening: bool = True
-                      ) -> list[ho.Identification]:
+                      reuse: bool, progress=None) -> list[ho.Identification]:
     """The identification of every section (its samples stored per section as .npz)."""
-    folder = _folder(work, flexure, cells)
     out = []
-    nx, nt, nz = cells
-    for k, data in enumerate(sections.datas):
-        store = folder / f"samples_{k + 1}.npz"
-        sec = ho.section(flexure, (nx // cm.N_SECTIONS, nt, nz), data)
-        if reuse and store.exists():
-            samples = ho.Samples.load(store)
-        else:
-            _say(progress, f"higher order: section {k + 1} ...")
-            fit = np.vstack([ho.path_coordinates(sec, paths[s][0][k][1::2])
-                             for s in (-1.0, 1.0)])
-            check = np.vstack([ho.path_coordinates(sec, paths[s][0][k][0::2])
-                               for s in (-1.0, 1.0)])
-            samples = ho.sample(sec, fit, check, N_DIRECTIONS)
-            store.parent.mkdir(parents=True, exist_ok=True)
-            samples.save(store)
-        out.append(ho.identify(sec, samples, N_DIRECTIONS, shortening))
+    for k in range(len(sections.datas)):
+        sec, samples = section_samples(flexure, cells, sections, paths, work, k, reuse, progress)
+        out.append(ho.identify(sec, samples, N_DIRECTIONS))
     return out
+
+
+def section_samples(flexure: Flexure, cells, sections: cm.Sections,
+                    paths: dict[float, tuple[list[np.ndarray], np.ndarray]], work: Path, k: int,
+                    reuse: bool = True, progress=None) -> tuple[ho.Section, ho.Samples]:
+    """Section k's experiment and its samples (read back from the work folder with ``reuse``).
+
+    Every second point of the exact path is fitted, the others are the check points.
+    """
+    nx, nt, nz = cells
+    store = _folder(work, flexure, cells) / f"samples_{k + 1}.npz"
+    sec = ho.section(flexure, (nx // cm.N_SECTIONS, nt, nz), sections.datas[k])
+    if reuse and store.exists():
+        return sec, ho.Samples.load(store)
+    _say(progress, f"higher order: section {k + 1} ...")
+    fit = np.vstack([ho.path_coordinates(sec, paths[s][0][k][1::2]) for s in (-1.0, 1.0)])
+    check = np.vstack([ho.path_coordinates(sec, paths[s][0][k][0::2]) for s in (-1.0, 1.0)])
+    samples = ho.sample(sec, fit, check, N_DIRECTIONS)
+    store.parent.mkdir(parents=True, exist_ok=True)
+    samples.save(store)
+    return sec, samples
 
 
 #: A coordinate the samples hardly excite gets as range the amplitude at which it alone

@@ -29,11 +29,17 @@ normal modes stay quadratic). C and Q are written into each file as its `/higher
   reactions σ = ∂U/∂e and the condensed Hessian ∂²U/∂e² (the Schur complement of the
   solid's tangent) are recorded.
 - *The fit.* The samples are the path points at |M| = 0.1, 0.2, 0.3, 0.4 N m and each of them
-  moved by ±10 % off the path in the plane, plus e = 0: 33 solves per section, {solves} in
-  all. Each entry of ∂²U/∂e² − S is fitted by least squares in the monomials of the two
-  plane coordinates (linear and quadratic: the Hessian of a quartic), which gives C and Q
-  on the plane; their entries that no point of the plane sees are zero
-  (`cases/flexure/higher_order_fit.py`).
+  moved by ±10 % off the path in the plane, plus e = 0: 25 solves per section, 33 with the
+  check points below, {solves} in all. C and Q on the plane follow by least squares from
+  both the measured Hessians ∂²U/∂e² − S and the measured reactions σ − S e, in the energy-
+  scaled coordinates, the reactions weighted by {weight:g} (`cases/flexure/higher_order_fit.py`);
+  their entries that no point of the plane sees are zero. The Hessians alone are not
+  enough: integrated along the path they miss the section's axial force by hundreds of
+  newtons (its axial stiffness S₁₁ = E A/l0 is about 3800 times the bending stiffness S₅₅; in the
+  Hessian-only fit section 2 carries −523 N at M = 0.35 N m on the exact path, where the
+  solid carries none), and through the chord shortening the axial force sets the bending
+  stiffness of the bent section. Measured worst ϕ(M) error of SE-CDH against FE for reaction weights
+  0, 1, 10, 30, 100, 1000: −10.8 %, −6.9 %, −1.8 %, −1.3 %, −1.1 %, −1.1 %.
 - *Checks.* At e = 0 the measured Hessian is the file's S (to the digits below). At the
   path points not used in the fit (|M| = 0.05, 0.15, 0.25, 0.35 N m) the polynomial's
   Hessian and σ are compared with the solid's, and the same for the quadratic energy.
@@ -52,7 +58,26 @@ largest difference over the path:
 |---|---|---|---|---|---|---|---|
 {rows}
 
-- **ν = 0.3:** SE-CDH has {verdict}. The quadratic SE-CD has {lin_f} in modes 1–4 and
-  {lin_phi} in ϕ(M); the exact energy on the same coordinates {bound_f} and {bound_phi}.
-- **ν = 0:** SE-CDH has {verdict0}.
+- **ν = 0.3: the target is not met.** SE-CDH has {verdict}. The quadratic SE-CD has
+  {lin_f} in modes 1–4 and {lin_phi} in ϕ(M); the exact energy on the same coordinates
+  {bound_f} and {bound_phi}. So the cubic and quartic terms bring ϕ(M) from {lin_phi} to
+  {high_phi} and move mode 2 from {lin_2} to {high_2}: as far off, on the other side.
+- **Why the torsion modes miss.** The twist stiffness of the inner sections (the stiffness
+  of ε2, all other coordinates free) rises in the solid by {tw_s05} at |M| = 0.05 N m and
+  by {tw_s35} at 0.35 N m (table above): most of the rise happens in the first few degrees, where
+  the Searle parameter passes 1–10, and then it saturates. Along the path the Hessian of a
+  quartic energy is a + b M² + c M⁴, which cannot follow that: the fit gives {tw_p05} at
+  0.05 N m and {tw_p35} at 0.35 N m, too soft at small and too stiff at large M. The end
+  sections, whose twist rises smoothly ({end_s05} and {end_s35}), are fitted within
+  {end_gap}. No choice
+  of C and Q on these coordinates removes this; it needs an energy in which the saturation
+  comes out of the minimisation over a further coordinate (e.g. an interior edge-zone field
+  of the section kept with a polynomial energy coupled to the bending), or terms of higher
+  degree than the item allows.
+- **Modes 1 and 3** are within {mid13} except at ±{top:g} N m, the end of the sampled
+  range, where the polynomial is least constrained ({high_1} in mode 1).
+- **ν = 0: not measured.** At ν = 0 the elongation pattern of SE-CD has no Poisson
+  contraction: its field is a rigid motion, and `reduce.sections` refuses it ("the field is
+  a rigid motion (Eq. 39 leaves 1.4e-11 of it)"). A ν = 0 SE-CDH needs the chain without
+  that pattern, its exact path and FE sweeps (about 20 min of CPU); not done in this session.
 """
