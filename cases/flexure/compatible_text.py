@@ -117,7 +117,8 @@ SWEEP_RESULT = """\
   {sec_f1}) and nearly right at large ϕ, hence their good ϕ(M).
 - So the interface modes meet the ϕ = 0 targets. The large-deflection targets need a strain
   energy that is not quadratic in the co-rotated frame (issue 17, item 2). That energy is
-  not built; the next section measures what it could reach on these coordinates.
+  built as SE-CDH (section "SE-CDH" below); the next section measures what any such
+  energy could reach on these coordinates.
 
 Cost of this stage for the committed run, on 2 shared cores: the whole flexure (61431
 DOFs, its constraint and three normal modes) and the four quarters (four normal modes

@@ -161,18 +161,18 @@ TABLE = (("FE|SE-C", "FE, cuts rigid (SE-C's kinematics)"),
 TEXT = """\
 ## What a non-quadratic strain energy could reach
 
-Issue 17 also asks for a superelement whose strain energy is not quadratic in its
-co-rotated frame, U(ε, η̄) with cubic and quartic terms identified from the nonlinear
-solid (design: docs/theory.md, "A strain energy that is not quadratic"). It is not built.
-This section measures what it could reach at best. On given interface coordinates, no
-energy U(ε, η̄) of a quarter can do better than the exact one: the nonlinear solid of the
-quarter with its faces held to those coordinates, condensed without approximation. The
-chain of four such quarters is the full nonlinear FE model with each cut plane held to a
-rigid motion plus the chain's interface fields, turned with the cut
-(`cases/flexure/cut_constrained.py`; `python -m cases.flexure.cut_study`). The study runs
-it on the {cells} FE mesh for the coordinates of SE-C, SE-CW and SE-CD, and compares with
-the free FE model and with the linear chains on the same mesh ({size} mm quarters, load path
-M = 0, ±{step:g}, …, ±{top:g} N m). ϕ at ±{top:g} N m and the largest difference to the free FE
+Issue 17 also asks for a superelement whose strain energy is not quadratic in its co-rotated
+frame, U(ε, η̄) with cubic and quartic terms identified from the nonlinear solid
+(docs/theory.md, "A strain energy that is not quadratic"); it is built as SE-CDH (next
+section). This section measures what it could reach at best. On given interface coordinates,
+no energy U(ε, η̄) of a quarter can do better than the exact one: the nonlinear solid of the
+quarter with its faces held to those coordinates, condensed without approximation. The chain
+of four such quarters is the full nonlinear FE model with each cut plane held to a rigid
+motion plus the chain's interface fields, turned with the cut
+(`cases/flexure/cut_constrained.py`; `python -m cases.flexure.cut_study`). The study runs it
+on the {cells} FE mesh for the coordinates of SE-C, SE-CW and SE-CD, and compares with the
+free FE model and with the linear chains on the same mesh ({size} mm quarters, load path M =
+0, ±{step:g}, …, ±{top:g} N m). ϕ at ±{top:g} N m and the largest difference to the free FE
 model over the path:
 
 | model | ϕ at −{top:g} / +{top:g} N m [°] | mode 1 | mode 2 | mode 3 | mode 4 | ϕ(M) |

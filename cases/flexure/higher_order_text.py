@@ -76,6 +76,11 @@ largest difference over the path:
   degree than the item allows.
 - **Modes 1 and 3** are within {mid13} except at ±{top:g} N m, the end of the sampled
   range, where the polynomial is least constrained ({high_1} in mode 1).
+- **Run.** `python -m cases.flexure.higher_order_page` writes this section (not
+  `python -m cases flexure`); it reuses the quarters, the exact path, the samples and the
+  FE sweeps stored in the work folder. Measured on 2 shared cores: the exact path about
+  2.5 min CPU, the samples 25 s CPU per section, the fit and the two chain sweeps about 2 s;
+  the FE and FE|SE-CD sweeps are those of the cut study (about 5 and 6 min CPU).
 - **ν = 0: not measured.** At ν = 0 the elongation pattern of SE-CD has no Poisson
   contraction: its field is a rigid motion, and `reduce.sections` refuses it ("the field is
   a rigid motion (Eq. 39 leaves 1.4e-11 of it)"). A ν = 0 SE-CDH needs the chain without
