@@ -19,7 +19,7 @@ from cases.flexure import higher_order as ho
 from cases.flexure import higher_order_study as hs
 from cases.flexure.cut_study import _worst
 from cases.flexure.parameters import Flexure
-from superelement.atomic import write_text_atomic
+from superelement.atomic import save_figure, write_text_atomic
 
 BEGIN, END = "<!-- higher-order:begin -->", "<!-- higher-order:end -->"
 #: Rows of the comparison, in order: (label, what it is).
@@ -122,6 +122,42 @@ def _twist(ids: list[ho.Identification]) -> dict[str, str]:
             "end_gap": f"{100 * gap:.1f} %"}
 
 
+#: Curves of the figure: row label -> line style.
+_STYLE = {"FE|SE-CD": dict(color="tab:gray", ls=":", marker="."),
+          "SE-CD": dict(color="tab:blue", ls="--", marker="."),
+          "SE-CDH": dict(color="tab:red", ls="-", marker="o", ms=3)}
+
+
+def figure(study: hs.Study, path: Path) -> Path:
+    """Differences to FE against ϕ_FE: modes 1–4 and ϕ (the rows of :data:`ROWS`)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fe = study.rows["FE"]
+    nz = np.abs(fe.phi) > 0
+    fig, axes = plt.subplots(1, 5, figsize=(18, 3.8), constrained_layout=True)
+    for k, ax in enumerate(axes):
+        for label, style in _STYLE.items():
+            r = study.rows[label]
+            if k < 4:
+                d = 100 * (r.frequencies[:, k] / fe.frequencies[:, k] - 1)
+            else:
+                d = np.where(nz, 100 * (r.phi / np.where(nz, fe.phi, 1.0) - 1), np.nan)
+            ax.plot(np.degrees(fe.phi), d, **style, label=label)
+        ax.axhspan(-2.0 if k < 4 else -1.0, 2.0 if k < 4 else 1.0, color="tab:green",
+                   alpha=0.1)
+        ax.set_title(f"mode {k + 1}" if k < 4 else "ϕ at the same M")
+        ax.set_ylabel("f / f_FE − 1 [%]" if k < 4 else "ϕ / ϕ_FE − 1 [%]")
+        ax.set_xlabel("ϕ of the FE model [°]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    save_figure(fig, path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def splice(page: str, lines: list[str]) -> str:
     """The page with this section replaced, or put after the cut-study section."""
     block = "\n".join([BEGIN, *lines, END])
@@ -156,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         studies.append(hs.run(dataclasses.replace(base, poisson=0.0), Path(args.out),
                               not args.no_reuse, say))
     page = Path(args.docs) / "flexure.md"
+    figure(studies[0], Path(args.docs) / "flexure" / "higher_order.png")
     write_text_atomic(page, splice(page.read_text() if page.exists() else "", section(studies)))
     say(f"wrote {page}")
     return 0

@@ -58,6 +58,8 @@ largest difference over the path:
 |---|---|---|---|---|---|---|---|
 {rows}
 
+![SE-CDH against FE](flexure/higher_order.png)
+
 - **ν = 0.3: the target is not met.** SE-CDH has {verdict}. The quadratic SE-CD has
   {lin_f} in modes 1–4 and {lin_phi} in ϕ(M); the exact energy on the same coordinates
   {bound_f} and {bound_phi}. So the cubic and quartic terms bring ϕ(M) from {lin_phi} to
