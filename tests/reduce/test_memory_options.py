@@ -156,5 +156,7 @@ out_of_core_dir = "scratch"
     assert factor["ranks"] == 2 and factor["ICNTL(22)"] == 1
     assert factor["out_of_core_files"]["files"] >= 2  # each rank wrote its part
     assert list((tmp_path / "scratch").iterdir()) == []
+    quad = found["quadrature"]  # --json also reports the quadrature degrees used
+    assert (quad["K"], quad["M"], quad["straight_cells"]) == (2, 4, True)
     freqs = np.array(found["normal_frequencies_hz"])
     assert _rel(freqs, in_core.frequencies_hz) < 1e-10
