@@ -59,10 +59,13 @@ class Setup:
     Attributes:
         whole_modes: interface fields of this many normal modes of the whole flexure.
         section_modes: fixed-interface normal modes of each quarter.
+        patterns: the step-1 patterns at the cuts (all six by default; at ν = 0 the
+            elongation pattern is a rigid field and must be left out).
     """
 
     whole_modes: int = 3
     section_modes: int = 4
+    patterns: tuple[str, ...] = STATIC_PATTERNS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,7 +161,7 @@ def sections_spec(flexure: Flexure, resolution: Resolution, setup: Setup,
                                 "n_thickness": resolution.fe_cells[1]}},
         "section": [{"name": f"seg_{k + 1}", "p": faces[k], "q": faces[k + 1], **material,
                      "normal_modes": setup.section_modes} for k in range(N_SECTIONS)],
-        "interface": {f: {"modes": list(STATIC_PATTERNS), "whole_modes": setup.whole_modes}
+        "interface": {f: {"modes": list(setup.patterns), "whole_modes": setup.whole_modes}
                       for f in faces[1:-1]},
         "output": {"folder": str(folder)},
     }
@@ -170,6 +173,8 @@ def reduce_quarters(flexure: Flexure, resolution: Resolution, work: Path,
     """Reduce the four quarters (or read the files a run with the same spec left in ``work``)."""
     size = element_size(flexure, resolution)
     folder = Path(work) / f"sections_{size * 1e3:g}mm_{setup.whole_modes}n_{setup.section_modes}f"
+    if setup.patterns != STATIC_PATTERNS:
+        folder = folder.with_name(folder.name + "_" + "-".join(setup.patterns))
     spec = sections_spec(flexure, resolution, setup, folder)
     stamp, info = folder / "spec.json", folder / "whole.json"
     if not (reuse and stamp.exists() and info.exists() and json.loads(stamp.read_text()) == spec):

@@ -78,7 +78,7 @@ def _verdict(worst) -> str:
 
 def section(studies: list[hs.Study]) -> list[str]:
     """The page section (Markdown lines) from the studies (ν = 0.3 first)."""
-    from cases.flexure.higher_order_text import FIT_HEADER, TEXT
+    from cases.flexure.higher_order_text import FIT_HEADER, NU0, NU0_MISSING, TEXT
 
     table, verdicts, worsts = [], {}, {}
     for st in studies:
@@ -91,7 +91,6 @@ def section(studies: list[hs.Study]) -> list[str]:
     nums = {"rows": "\n".join(table), "fits": "\n".join(fit_table(base)),
             "fit_header": FIT_HEADER, "weight": ho.GRADIENT_WEIGHT,
             "verdict": verdicts[base.flexure.poisson],
-            "verdict0": verdicts.get(0.0, "not run"),
             "cells": "×".join(map(str, base.cells)), "step": base.loads.step,
             "top": base.loads.max_moment, "path_step": hs.PATH_STEP,
             "k_inner": len(ids[1].indices), "k_outer": len(ids[0].indices),
@@ -105,6 +104,15 @@ def section(studies: list[hs.Study]) -> list[str]:
         nums[f"{key}_1"] = _p(rel[0])
         nums[f"{key}_phi"] = _p(phi)
     nums.update(_twist(ids))
+    nums["nu0"] = NU0_MISSING
+    if 0.0 in worsts:
+        w0 = worsts[0.0]
+        nu0 = {"verdict0": verdicts[0.0]}
+        for label, key in (("FE|SE-CD", "bound0"), ("SE-CD", "lin0")):
+            rel, phi = w0[label]
+            nu0[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
+            nu0[f"{key}_phi"] = _p(phi)
+        nums["nu0"] = NU0.format_map(nu0)
     high = base.rows["SE-CDH"].frequencies / base.rows["FE"].frequencies - 1
     nums["mid13"] = f"{100 * np.abs(high[1:-1][:, [0, 2]]).max():.1f} %"
     return TEXT.format_map(nums).splitlines()

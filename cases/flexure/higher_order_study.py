@@ -41,6 +41,8 @@ CELLS = (16, 2, 16)
 LOADS = LoadPath(0.4, 0.1)
 #: Step of the exact path [N m]: every second point is fitted, the others check the fit.
 PATH_STEP = 0.05
+#: The step-1 patterns of SE-CD at ν = 0 (:func:`setup`).
+NU0_PATTERNS = ("torsion", "bending_y", "bending_z")
 #: Principal directions of the path kept as the load plane of each section.
 N_DIRECTIONS = 2
 
@@ -178,7 +180,7 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
         Path(work) / f"nu{flexure.poisson:g}"
     resolution = Resolution(quarter_size=flexure.length / cells[0], quarter_thickness=cells[1],
                             fe_cells=cells, loads=loads)
-    sections = cm.reduce_quarters(flexure, resolution, sub, cm.Setup(), reuse, progress)
+    sections = cm.reduce_quarters(flexure, resolution, sub, setup(flexure), reuse, progress)
     paths = exact_paths(flexure, cells, sections, work, loads, reuse, progress)
     ids = identify_sections(flexure, cells, sections, paths, work, reuse, progress)
     rows = fe_rows(flexure, cells, sections, work, loads, reuse, progress)
@@ -195,6 +197,18 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
 NEWTON = NewtonSettings(rtol=1e-8, xtol=1e-10)
 #: Load increments per step of the load path (plain Newton diverges on 0.1 N m steps).
 SUBSTEPS = 4
+
+
+def setup(flexure: Flexure) -> cm.Setup:
+    """SE-CD's setup; at ν = 0 without the patterns whose fields are rigid or dependent there.
+
+    Without Poisson contraction the elongation field is a rigid motion and the field of
+    shear_z is that of bending_y (``reduce.sections`` refuses both); shear_y, the in-plane
+    counterpart of shear_z, is left out with it.
+    """
+    if flexure.poisson == 0.0:
+        return cm.Setup(patterns=NU0_PATTERNS)
+    return cm.Setup()
 
 
 def chain_curves(sections: cm.Sections, variant: cm.Variant, loads: LoadPath,

@@ -83,8 +83,18 @@ largest difference over the path:
   FE sweeps stored in the work folder. Measured on 2 shared cores: the exact path about
   2.5 min CPU, the samples 25 s CPU per section, the fit and the two chain sweeps about 2 s;
   the FE and FE|SE-CD sweeps are those of the cut study (about 5 and 6 min CPU).
-- **ν = 0: not measured.** At ν = 0 the elongation pattern of SE-CD has no Poisson
-  contraction: its field is a rigid motion, and `reduce.sections` refuses it ("the field is
-  a rigid motion (Eq. 39 leaves 1.4e-11 of it)"). A ν = 0 SE-CDH needs the chain without
-  that pattern, its exact path and FE sweeps (about 20 min of CPU); not done in this session.
+{nu0}
 """
+
+NU0_MISSING = """\
+- **ν = 0: not measured.** At ν = 0 the elongation pattern of SE-CD has no Poisson
+  contraction: its field is a rigid motion, and `reduce.sections` refuses it; so it does
+  shear_z, whose field is then that of bending_y. The ν = 0 chain keeps torsion, bending_y
+  and bending_z (`higher_order_study.NU0_PATTERNS`, shear_y left out with shear_z); run
+  with `--nu0`."""
+
+NU0 = """\
+- **ν = 0** (the cuts without the elongation and shear patterns, which are rigid or
+  dependent at ν = 0: `higher_order_study.NU0_PATTERNS`): SE-CDH has {verdict0}. The
+  quadratic chain on the same coordinates has {lin0_f} in modes 1–4 and {lin0_phi} in
+  ϕ(M), the exact energy on them {bound0_f} and {bound0_phi}."""
