@@ -163,7 +163,7 @@ class Identification:
         indices: the file indices of the coordinates e (the item's ``coordinates``).
         cubic, quartic: C (k, k, k) and Q (k, k, k, k).
         range: (k,) largest |e_a| of the samples.
-        singular_values: of the exact path in the energy norm (the kept directions first).
+        singular_values: of the exact path (its check points) in the energy norm.
         fit_residual: of the Hessian fit on the samples (:class:`~higher_order_fit.PlaneFit`).
         quadratic_check: ‖L⁻¹(H(0) − S)L⁻ᵀ‖₂, the measured Hessian at e = 0 against S.
         path_errors: per exact-path point (not used in the fit), ‖L⁻¹(H_model − H)L⁻ᵀ‖₂ and
@@ -303,7 +303,8 @@ def identify(sec: Section, samples: Samples, n_directions: int = 2,
     ``gradient_weight`` = 0 of :func:`~higher_order_fit.fit_hessians` (Hessians only).
     """
     S = sec.S
-    D, sv = hf.directions(S, samples.e, n_directions)
+    D, _ = hf.directions(S, samples.e, n_directions)
+    _, sv = hf.directions(S, samples.check_e, n_directions)  # of the path itself
     s = samples.e @ S @ D
     zero = int(np.argmin(np.abs(samples.e).sum(axis=1)))
     Li = np.linalg.inv(np.linalg.cholesky(S))

@@ -21,7 +21,7 @@ normal modes stay quadratic). C and Q are written into each file as its `/higher
   every step each section's e is read off. In the energy norm two directions span each
   section's path: an odd one (the bending, ∝ M) and an even one (∝ M²: the chord shortening
   ε1 of the bent section and the interface fields that go with it); the third singular
-  value is {sv} of the first.
+  value of the path is {sv} of the first.
 - *The experiment.* On each section's own nonlinear solid (the same mesh, Saint
   Venant–Kirchhoff) e is enforced: the p face held to its fields, the q face at the pose
   whose Eq. (14b) ε is the target, turned with its fields (`cases/flexure/held_quarter.py`,
@@ -35,11 +35,12 @@ normal modes stay quadratic). C and Q are written into each file as its `/higher
   scaled coordinates, the reactions weighted by {weight:g} (`cases/flexure/higher_order_fit.py`);
   their entries that no point of the plane sees are zero. The Hessians alone are not
   enough: integrated along the path they miss the section's axial force by hundreds of
-  newtons (its axial stiffness S₁₁ = E A/l0 is about 3800 times the bending stiffness S₅₅; in the
-  Hessian-only fit section 2 carries −523 N at M = 0.35 N m on the exact path, where the
-  solid carries none), and through the chord shortening the axial force sets the bending
-  stiffness of the bent section. Measured worst ϕ(M) error of SE-CDH against FE for reaction weights
-  0, 1, 10, 30, 100, 1000: −10.8 %, −6.9 %, −1.8 %, −1.3 %, −1.1 %, −1.1 %.
+  newtons (the axial stiffness S₁₁ = E A/l0 is about 2700 times the bending stiffness S₅₅;
+  with the Hessian-only fit section 2 carries −523 N at M = 0.35 N m on the exact path,
+  where the solid carries none), and through the chord shortening the axial force sets the
+  bending stiffness of the bent section. Worst ϕ(M) error of SE-CDH against FE with the
+  reaction weight 0, 1, 10, 30, 100, 1000 (separate runs of this fit): −10.8 %, −6.9 %,
+  −1.8 %, −1.3 %, −1.1 %, −1.1 %.
 - *Checks.* At e = 0 the measured Hessian is the file's S (to the digits below). At the
   path points not used in the fit (|M| = 0.05, 0.15, 0.25, 0.35 N m) the polynomial's
   Hessian and σ are compared with the solid's, and the same for the quadratic energy.
