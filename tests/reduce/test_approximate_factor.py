@@ -94,7 +94,7 @@ def test_normal_modes_with_the_blr_factor_are_the_exact_ones(problem, factors, m
 
 
 def test_reduction_with_blr_forced_on_equals_the_exact_path():
-    """S̄, M̄, S within 1e-8 relative, frequencies within 1e-9 (issue 15)."""
+    """S̄, M̄, S within 1e-8 relative, frequencies within 1e-9 (issue 15), and tighter."""
     spec = spec_dict(normal=4, warping=(True, True))
     exact = reduce_component(spec | {"solver": {"blr": False}}, mesh=block())
     blr = reduce_component(spec | {"solver": {"blr": True, "blr_tolerance": 1e-5}},
@@ -111,10 +111,15 @@ def test_reduction_with_blr_forced_on_equals_the_exact_path():
     exact_passes = exact.data.provenance["solver"]["passes"]["warping_modes"]["passes"]
     assert exact_passes == warping[0]
     assert solver["passes"]["warping_modes"]["passes"] <= 4 * exact_passes
+    # the deflation solve has 12 columns per side: its 3 rigid fields come from V
+    exact_columns = exact.data.provenance["solver"]["passes"]["warping_modes"]["columns"]
+    assert 24 + (exact_passes - 1) <= exact_columns <= 24 + 2 * (exact_passes - 1)
     assert not exact.data.provenance["solver"]["blr_applied"]
-    for name in ("S_bar", "M_bar", "S"):
-        assert relative(getattr(exact, name), getattr(blr, name)) < 1e-8, name
-    assert np.allclose(exact.frequencies_hz, blr.frequencies_hz, rtol=1e-9, atol=0)
+    # issue 15 asks for 1e-8 (S̄, M̄, S) and 1e-9 (frequencies); measured 9e-15 (S̄, S),
+    # 2.4e-11 (M̄) and 7e-15, so the test is tighter, to notice a loss of accuracy early
+    for name, limit in (("S_bar", 1e-12), ("M_bar", 1e-9), ("S", 1e-12)):
+        assert relative(getattr(exact, name), getattr(blr, name)) < limit, name
+    assert np.allclose(exact.frequencies_hz, blr.frequencies_hz, rtol=1e-12, atol=0)
 
 
 def test_warping_cg_stops_when_it_stagnates():
