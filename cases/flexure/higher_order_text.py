@@ -44,7 +44,13 @@ normal modes stay quadratic). C and Q are written into each file as its `/higher
 - *Checks.* At e = 0 the measured Hessian is the file's S (to the digits below). At the
   path points not used in the fit (|M| = 0.05, 0.15, 0.25, 0.35 N m) the polynomial's
   Hessian and σ are compared with the solid's, and the same for the quadratic energy.
-  With C = Q = 0 the chain is today's SE-CD to the last bit (CI test).
+  With C = Q = 0 the chain is today's SE-CD to the last bit (CI test). One section placed
+  in `dynamics` at a check point's pose has the strains e of the check point and the
+  reactions of the polynomial; against the solid's, in the dual energy norm they are
+  within the Δσ column below, but as raw nodal forces of the q node they are 13–52 times
+  the solid's reaction off (quadratic energy: 120–980 times; sections 1 and 2, all check
+  points, a separate run): the error is the axial force, hundreds of newtons that cost
+  almost no energy (an ε1 error of about 2e-6 m) but dominate the nodal forces.
 
 Per section (energy-scaled errors: ‖L⁻¹ ΔH L⁻ᵀ‖₂ with S = L Lᵀ, σ in the dual norm; the
 twist stiffness is the stiffness of ε2 with all other coordinates of the section free):
