@@ -227,14 +227,15 @@ def factor_cell(r: dict) -> str:
 
 
 def _passes(r: dict) -> str:
+    """Passes over the factor per stage, with the right-hand-side columns in brackets."""
     p = r["solver"]["passes"]
-    return " / ".join(str(p.get(k, {}).get("passes", 0))
-                      for k in ("constraint_modes", "warping_modes", "normal_modes"))
+    stages = [p.get(k, {}) for k in ("constraint_modes", "warping_modes", "normal_modes")]
+    return " / ".join(f"{q.get('passes', 0)} ({q.get('columns', 0)})" for q in stages)
 
 
 HEADER = ("| DOFs | ranks | factor, read back | mesh | assembly | plain K+M | factor | V (12) | "
           "W_d (2) | W_f | projection | output | modes | all | job | assembly / plain | "
-          "passes V / W_d / W_f | CG steps p+q | CG-corrected steps | peak RSS | load | "
+          "passes (columns) V / W_d / W_f | CG steps p+q | CG-corrected steps | peak RSS | load | "
           "commit, date |\n" + "|---" * 22 + "|")
 
 
