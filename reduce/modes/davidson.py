@@ -19,8 +19,9 @@ else with the exact K and M, so P changes the speed, not the answer:
   the Lanczos and SLEPc solvers (K⁻¹ r = −θ (T x − x/θ)), evaluated with P instead
   of K⁻¹, which changes the test by the factor's relative error, not the pair;
 * a pair that has met it is *locked*: its residual leaves the block (fewer columns in
-  the later passes) as long as its exact residual ‖K x − θ M x‖ stays below twice the
-  one it had when it converged (otherwise it is tested again);
+  the later passes) as long as its exact residual ‖K x − θ M x‖ has not grown since
+  it converged (otherwise it is tested again; Rayleigh–Ritz in the growing space
+  normally shrinks it);
 * the space restarts from the b Ritz vectors when it reaches ``max_size``.
 
 Block size (measured, CNTL(7) = 1e-8, 6 modes): b = n and locking take 9 passes and
@@ -101,7 +102,7 @@ def block_davidson(problem: Problem, factor: Factor, nev: int, *, tol: float = 1
 
     ``block``: Ritz pairs whose residuals expand the space (default ``nev``); ``lock``:
     a pair whose preconditioned residual has met ``tol`` stops expanding it (its column
-    leaves the pass), unless its exact residual ‖K x − θ M x‖ grows past twice the one
+    leaves the pass) while its exact residual ‖K x − θ M x‖ does not grow past the one
     it had then.  The caller checks the returned errors and the sign of λ
     (:func:`reduce.solvers.check_eigenpairs`).
 
@@ -122,7 +123,7 @@ def block_davidson(problem: Problem, factor: Factor, nev: int, *, tol: float = 1
         theta, X, MX = space.ritz(b)
         R = linalg.apply(pencil.K, X) - MX * theta
         r = np.sqrt(np.maximum(np.diag(pencil.gram(R, R)), 0.0))
-        held = np.isfinite(locked) & (r <= 2.0 * locked) & lock
+        held = np.isfinite(locked) & (r <= locked) & lock
         active = np.flatnonzero(~held)
         locked[active] = np.inf
         Z = _pass(pencil, R[:, active])
