@@ -15,7 +15,9 @@ running anything).  Three ratios to one factorisation are reported: ``modes`` =
 (factorisation + constraint, warping and normal modes) / factorisation, the issue's "whole
 reduction"; ``all``, which also counts assembly and projection (everything but meshing
 and output); ``job``, the whole job from the mesh to the written file.  Peak memory is
-``ru_maxrss`` of every rank, summed; the load average is read before and after each case.
+the highest resident set of every rank, summed, and every stage's resident set at its end and
+peak during it are in the JSON (``rss_stages_mb_per_rank``, ``bench/rss.py``); the load
+average is read before and after each case.
 
 The reference for the assembly is a **plain DOLFINx assembly** of K and M in the same
 process, after the reduction: the mesh file the reduction read, the same P2 element, one
@@ -106,21 +108,27 @@ def worker(spec_path: str) -> None:
     from mpi4py import MPI
 
     from plain_assembly import plain_assembly  # bench/, next to this script
+    from rss import StageMemory
 
     from reduce.pipeline import reduce
     from reduce.spec import load_spec
 
     spec = load_spec(spec_path)
     cpu, last = {}, [time.process_time()]
+    memory = StageMemory()
 
     def progress(stage: str, _seconds: float) -> None:
         now = time.process_time()
         cpu[stage], last[0] = now - last[0], now
+        memory.mark(stage)
 
     r = reduce(spec, progress=progress)
     import reduce as package
-    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    memory.mark("end")
+    # the stage marks reset ru_maxrss with the peak; without /proc only ru_maxrss is there
+    rss_mb = memory.peak_mb or resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rss = MPI.COMM_WORLD.gather(rss_mb, root=0)
+    stages_rss = MPI.COMM_WORLD.gather(memory.stages, root=0)
     m = spec.materials[0]
     plain = plain_assembly(spec.output.file.with_suffix(".msh"), spec.mesh.degree,
                            m.E, m.nu, m.rho)
@@ -139,6 +147,7 @@ def worker(spec_path: str) -> None:
             "reduction_over_factorization": reduction / t["factorization"],
             "modes_over_factorization": modes / t["factorization"],
             "peak_rss_mb_per_rank": rss, "peak_rss_mb_total": sum(rss),
+            "rss_stages_mb_per_rank": stages_rss,
             "warping": r.data.provenance["warping"],
             "solver": r.data.provenance["solver"],
             "quadrature": r.data.provenance.get("quadrature", {}),

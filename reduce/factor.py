@@ -21,6 +21,8 @@ above :data:`ACCEPTED_BACKWARD_ERROR` the solve raises, naming the setting to ch
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -51,13 +53,33 @@ class Factor:
         worst_backward_error: the largest final ω of a corrected solve.
     """
 
-    def __init__(self, ksp: PETSc.KSP, *, approximate: bool = False):
+    def __init__(self, ksp: PETSc.KSP, *, approximate: bool = False,
+                 product: Callable[[np.ndarray], np.ndarray] | None = None):
         self.ksp, self.approximate = ksp, approximate
         self.A = ksp.getOperators()[0]
+        self._product = product
         self.comm = self.A.getComm().tompi4py()
         self.norm = self.A.norm(PETSc.NormType.INFINITY) if approximate else 0.0
         self.passes = self.columns = self.cg_steps = self.solves = 0
         self.worst_backward_error = 0.0
+
+    def release_matrix(self, layout: PETSc.Mat) -> None:
+        """Let go of the factorised matrix, so that its owner can free it.
+
+        The factor needs only MUMPS's own copy to solve; the KSP keeps its
+        preconditioner (``PCSetReusePreconditioner``, so nothing is factorised again)
+        and takes ``layout``, a matrix with the same rows, as its operator.  Products
+        with K then go through ``product``, which the constructor must have been given.
+        """
+        if self._product is None:
+            raise ValueError("release_matrix needs the product with K (Factor(product=...))")
+        self.ksp.getPC().setReusePreconditioner(True)
+        self.ksp.setOperators(layout)
+        self.A = layout
+
+    def product(self, X: np.ndarray) -> np.ndarray:
+        """K X with the factorised K (the constructor's ``product``, else the KSP's matrix)."""
+        return linalg.apply(self.A, X) if self._product is None else self._product(X)
 
     def apply(self, B: np.ndarray, *, sparse: bool = False) -> np.ndarray:
         """One pass over the factor: P B (= K⁻¹ B for an exact factor).
@@ -110,7 +132,7 @@ class Factor:
             if not active.size:
                 break
             self.cg_steps += 1
-            W = linalg.apply(self.A, D[:, active])
+            W = self.product(D[:, active])
             alpha = rz[active] / self._colsum(D[:, active] * W)
             X[:, active] += alpha * D[:, active]
             R[:, active] -= alpha * W
@@ -127,7 +149,7 @@ class Factor:
 
     def _verified(self, B: np.ndarray, X: np.ndarray, b_norm: np.ndarray) -> np.ndarray:
         """Check the true backward error of the result (one product with K)."""
-        omega = self._omega(B - linalg.apply(self.A, X), X, b_norm)
+        omega = self._omega(B - self.product(X), X, b_norm)
         worst = float(omega.max(initial=0.0))
         self.worst_backward_error = max(self.worst_backward_error, worst)
         if worst > ACCEPTED_BACKWARD_ERROR:

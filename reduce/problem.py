@@ -4,9 +4,11 @@
 local frame (Sect. 2.1.1), moves the mesh coordinates to the local frame (origin at
 p, axes ēX, ēY, ēZ; so every displacement component below is a local one), and
 assembles K̄_FEM and M̄_FEM (once each, with the quadrature degrees of
-:func:`reduce.quadrature.choose`: exact for straight-sided cells) and derives the copy of
-K with both interfaces clamped (:func:`reduce.operators.clamped`; the clamped M is applied
-as M with the clamped entries masked, not stored).
+:func:`reduce.quadrature.choose`: exact for straight-sided cells).  The matrices with both
+interfaces clamped are not stored (each would be one more matrix as large as K): products
+with them are K and M with the clamped entries masked (bit for bit the same numbers), and
+:meth:`Problem.clamped_stiffness` / :meth:`Problem.clamped_mass` make them for whoever needs
+a matrix (the factorisation; SLEPc's Krylov–Schur).
 :meth:`Problem.destroy` gives the caller's mesh its coordinates back (bit for bit), and
 so does a failure inside :func:`build_problem`.
 """
@@ -21,7 +23,7 @@ from petsc4py import PETSc
 import dolfinx
 import numpy as np
 
-from reduce import operators, quadrature
+from reduce import linalg, operators, quadrature
 from reduce.frame import local_frame
 from reduce.interfaces import Interface, check_separate, locate_interface
 from reduce.mesh import ComponentMesh
@@ -56,11 +58,10 @@ class Problem:
     Attributes:
         cmesh: the component mesh (coordinates now in the local frame).
         V: the vector Lagrange space.
-        K, M: unconstrained K̄_FEM and M̄_FEM.
-        K_clamped: both interfaces clamped (diagonal 1 on their rows).  The clamped mass
-            is not stored (it would be a fourth matrix as large as K): products with it are
-            M with the clamped entries masked (:attr:`free_mask`), and
-            :meth:`clamped_mass` makes the matrix for whoever needs one.
+        K, M: unconstrained K̄_FEM and M̄_FEM.  The clamped matrices are not stored:
+            :meth:`clamped_stiffness_times` and M with the clamped entries masked
+            (:attr:`free_mask`) apply them, :meth:`clamped_stiffness` and
+            :meth:`clamped_mass` make them.
         interfaces: side -> Interface (local frame).
         dofs: side -> InterfaceDofs.
         l0, R0, r_p, r_q: reference length, initial orientation, boundary nodes (global).
@@ -74,7 +75,6 @@ class Problem:
     V: dolfinx.fem.FunctionSpace
     K: PETSc.Mat
     M: PETSc.Mat
-    K_clamped: PETSc.Mat
     interfaces: dict[str, Interface]
     dofs: dict[str, InterfaceDofs]
     l0: float
@@ -112,6 +112,25 @@ class Problem:
         mask[self.clamped_dofs] = 0.0
         return mask
 
+    def clamped_stiffness(self) -> PETSc.Mat:
+        """K with both interfaces clamped (rows and columns cleared, 1 on the diagonal).
+
+        A new matrix, the caller's to destroy (the factorisation's input);
+        :meth:`clamped_stiffness_times` gives its products without it.
+        """
+        return operators.clamped(self.K, self.clamped_dofs, 1.0)
+
+    def clamped_stiffness_times(self, X: np.ndarray) -> np.ndarray:
+        """K_clamped X as D K D X + (I − D) X, D = diag(:attr:`free_mask`) (collective).
+
+        The same numbers bit for bit as the product with :meth:`clamped_stiffness`: its
+        free rows hold the same entries in the same order, the cleared ones as stored
+        zeros, which add exactly 0 like the masked entries of D X; its clamped rows give
+        1·x exactly.
+        """
+        free = self.free_mask[:, None]
+        return free * linalg.apply(self.K, free * X) + (1.0 - free) * X
+
     def clamped_mass(self) -> PETSc.Mat:
         """M with both interfaces clamped (rows and columns cleared, 0 on the diagonal).
 
@@ -122,7 +141,7 @@ class Problem:
 
     def destroy(self) -> None:
         """Free the PETSc matrices and move the mesh back to the caller's coordinates."""
-        for A in (self.K, self.M, self.K_clamped):
+        for A in (self.K, self.M):
             A.destroy()
         self.cmesh.mesh.geometry.x[:] = self.global_x
 
@@ -157,8 +176,7 @@ def build_problem(cmesh: ComponentMesh, spec: Spec) -> Problem:
         quad = quadrature.choose(mesh, spec.mesh.degree, *forms)
         K = operators.assemble(quadrature.with_degree(forms[0], quad.K))
         M = operators.assemble(quadrature.with_degree(forms[1], quad.M))
-        clamped = np.concatenate([dofs["p"].dofs, dofs["q"].dofs])
-        matrices = {"K": K, "M": M, "K_clamped": operators.clamped(K, clamped, 1.0)}
+        matrices = {"K": K, "M": M}
     except BaseException:
         mesh.geometry.x[:] = global_x
         raise

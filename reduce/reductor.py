@@ -248,15 +248,20 @@ def _factorize(problem: Problem, spec: Spec, ooc_dir: Path | None) -> tuple[Fact
     blr = solvers.choose_blr(sv.blr, problem.n_dofs)
     memory = {"compress_contribution_blocks": sv.compress_contribution_blocks,
               "blr_variant": BLR_VARIANTS[sv.blr_variant], "memory_limit_mb": sv.memory_limit_mb}
-    with _numerical("factorization of the clamped stiffness"):
-        ksp = solvers.make_cholesky_ksp(problem.K_clamped, blr=blr,
-                                        blr_tolerance=sv.blr_tolerance,
-                                        out_of_core_dir=ooc_dir, memory=memory)
+    K_clamped = problem.clamped_stiffness()
+    try:
+        with _numerical("factorization of the clamped stiffness"):
+            ksp = solvers.make_cholesky_ksp(K_clamped, blr=blr, blr_tolerance=sv.blr_tolerance,
+                                            out_of_core_dir=ooc_dir, memory=memory)
+        factor = Factor(ksp, approximate=blr, product=problem.clamped_stiffness_times)
+        factor.release_matrix(problem.K)
+    finally:
+        K_clamped.destroy()
     ooc = {}
     if ooc_dir is not None:
-        count, size = solvers.out_of_core_files(ooc_dir, problem.K_clamped.getComm())
+        count, size = solvers.out_of_core_files(ooc_dir, problem.K.getComm())
         ooc = {"folder": str(ooc_dir), "files": count, "mb": size / 2**20}
-    return Factor(ksp, approximate=blr), ooc
+    return factor, ooc
 
 
 #: Largest admissible entry of the assembled stiffness: the factorisation and the checks

@@ -39,7 +39,6 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from reduce import linalg
 from reduce.factor import Factor
 from reduce.modes.pencil import (
     LanczosResult,
@@ -76,7 +75,7 @@ class _Space:
         W, MW, _ = orthonormalize(pencil, W, MW, length2)
         if not W.shape[1]:
             return 0
-        KW = linalg.apply(pencil.K, W)
+        KW = pencil.K_times(W)
         cross = np.vstack([pencil.gram(q, KW) for q in self.Q]) if self.Q else \
             np.zeros((0, W.shape[1]))
         m = self.size
@@ -121,7 +120,7 @@ def block_davidson(problem: Problem, factor: Factor, nev: int, *, tol: float = 1
     est, locked = np.full(b, np.inf), np.full(b, np.inf)  # locked: ‖r‖ when it converged
     for _ in range(max_steps):
         theta, X, MX = space.ritz(b)
-        R = linalg.apply(pencil.K, X) - MX * theta
+        R = pencil.K_times(X) - MX * theta
         r = np.sqrt(np.maximum(np.diag(pencil.gram(R, R)), 0.0))
         held = np.isfinite(locked) & (r <= locked) & lock
         active = np.flatnonzero(~held)

@@ -28,7 +28,6 @@ from petsc4py import PETSc
 import numpy as np
 import scipy.linalg
 
-from reduce import linalg
 from reduce.factor import Factor
 from reduce.modes.pencil import (
     LanczosResult,
@@ -152,7 +151,7 @@ def _result(pencil: Pencil, X: np.ndarray, restarts: int) -> LanczosResult:
     """
     X = pencil.solve(pencil.M_times(X))
     MX = pencil.M_times(X)
-    KX = linalg.apply(pencil.K, X)
+    KX = pencil.K_times(X)
     lam, Y = scipy.linalg.eigh(symmetric(pencil.gram(X, KX)), symmetric(pencil.gram(X, MX)))
     X = X @ Y
     return LanczosResult(eigenvalues=lam, vectors=X, errors=true_errors(pencil, lam, X),

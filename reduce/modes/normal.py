@@ -63,8 +63,8 @@ def _block_lanczos(problem: Problem, ksp: Factor | PETSc.KSP, n: int, tol: float
 def _krylov_schur(problem: Problem, ksp: Factor | PETSc.KSP, n: int, tol: float):
     factor = as_factor(ksp)
     inner = _corrected_ksp(factor) if factor.approximate else factor.ksp
-    mass = problem.clamped_mass()
-    eps = solvers.make_eps(problem.K_clamped, mass, inner, n, tol=tol)
+    stiffness, mass = problem.clamped_stiffness(), problem.clamped_mass()
+    eps = solvers.make_eps(stiffness, mass, inner, n, tol=tol)
     try:
         lam, vecs = solvers.solve_eps(eps, n, tol)
         modes = np.column_stack([v.getArray().copy() for v in vecs])
@@ -75,6 +75,7 @@ def _krylov_schur(problem: Problem, ksp: Factor | PETSc.KSP, n: int, tol: float)
         eps.destroy()
         if inner is not factor.ksp:
             inner.destroy()
+        stiffness.destroy()
         mass.destroy()
     return lam, modes
 

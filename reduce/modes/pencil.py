@@ -41,12 +41,13 @@ class LanczosResult:
 class Pencil:
     """K, M of the clamped component, T = K⁻¹ M through the factor, M inner products.
 
-    ``M`` is the unconstrained mass; :meth:`M_times` applies the clamped one.
+    ``M`` is the unconstrained mass; :meth:`K_times` and :meth:`M_times` apply the clamped
+    stiffness and mass (neither is stored).
     """
 
     def __init__(self, problem: Problem, ksp: Factor | PETSc.KSP):
         self.problem, self.factor = problem, as_factor(ksp)
-        self.K, self.M = problem.K_clamped, problem.M
+        self.M = problem.M
         self.free = problem.free_mask[:, None]
         self.block_solves = self.columns = 0
 
@@ -56,6 +57,10 @@ class Pencil:
         self.block_solves += 1
         self.columns += MX.shape[1]
         return out
+
+    def K_times(self, X: np.ndarray) -> np.ndarray:
+        """K_clamped X, as K with the clamped entries masked (the same numbers bit for bit)."""
+        return self.problem.clamped_stiffness_times(X)
 
     def M_times(self, X: np.ndarray) -> np.ndarray:
         """M_clamped X, as M with the clamped entries masked (the same numbers bit for bit)."""
@@ -109,7 +114,7 @@ def symmetric(G: np.ndarray) -> np.ndarray:
 
 def true_errors(pencil: Pencil, lam: np.ndarray, X: np.ndarray) -> np.ndarray:
     """‖K x − λ M x‖ / ‖K x‖ of each pair (the check on the original pencil)."""
-    KX, MX = linalg.apply(pencil.K, X), pencil.M_times(X)
+    KX, MX = pencil.K_times(X), pencil.M_times(X)
     R = KX - MX * lam
     return np.sqrt(np.diag(pencil.gram(R, R)) / np.diag(pencil.gram(KX, KX)))
 

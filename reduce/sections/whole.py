@@ -139,12 +139,14 @@ def solve_whole(spec: SectionsSpec, mesh_file: Path,
     try:
         _check_conforming(problem, spec, facets)
         n_normal = max((spec.modes_of(n).whole_modes for n in spec.interior), default=0)
-        ksp = solvers.make_cholesky_ksp(problem.K_clamped, prefix="sections_whole_")
+        K_clamped = problem.clamped_stiffness()
+        ksp = solvers.make_cholesky_ksp(K_clamped, prefix="sections_whole_")
         try:
             V = constraint_modes(problem, ksp)
             normal, normal_hz = _whole_normal_modes(problem, ksp, n_normal)
         finally:
             ksp.destroy()
+            K_clamped.destroy()
         K_hat = linalg.gram(problem.comm, V, linalg.apply(problem.K, V))
         fields = {}
         for name in spec.interior:

@@ -44,8 +44,8 @@ def problem():
 
 @pytest.fixture(scope="module")
 def factors(problem):
-    exact = Factor(solvers.make_cholesky_ksp(problem.K_clamped, prefix="t_exact_"))
-    blr = Factor(solvers.make_cholesky_ksp(problem.K_clamped, prefix="t_blr_", blr=True,
+    exact = Factor(solvers.make_cholesky_ksp(problem.clamped_stiffness(), prefix="t_exact_"))
+    blr = Factor(solvers.make_cholesky_ksp(problem.clamped_stiffness(), prefix="t_blr_", blr=True,
                                            blr_tolerance=LOOSE), approximate=True)
     yield exact, blr
     exact.destroy()
@@ -126,7 +126,7 @@ def test_warping_cg_stops_when_it_stagnates():
     """An unreachable tolerance fails after the stagnation window, not after max_it steps."""
     small = build_problem(box_mesh(0.1, 0.02, 0.01, [10, 2, 2]),
                           spec_from_dict(spec_dict(warping=(False, True))))
-    ksp = solvers.make_cholesky_ksp(small.K_clamped, prefix="t_stall_")
+    ksp = solvers.make_cholesky_ksp(small.clamped_stiffness(), prefix="t_stall_")
     try:
         V = constraint_modes(small, ksp)
         with pytest.raises(ConvergenceError, match="stagnated") as err:

@@ -35,7 +35,7 @@ def test_prescribing_a_warping_trace_gives_back_the_warping_mode():
     r = reduce_component(spec, mesh=sheet(), keep_basis=True)
     trace = r.data.traces["warping_q"]
     problem = build_problem(sheet(), spec_from_dict(spec))
-    ksp = solvers.make_cholesky_ksp(problem.K_clamped)
+    ksp = solvers.make_cholesky_ksp(problem.clamped_stiffness())
     try:
         mode = prescribed_interface_mode(problem, ksp, "q", trace.points, trace.displacements)
         W = r.basis[:, 12]

@@ -24,7 +24,7 @@ L, H = 0.3, 0.02  # square bar: the two bending directions have equal frequencie
 @pytest.fixture(scope="module")
 def square_bar():
     problem = build_problem(box_mesh(L, H, H, [24, 2, 2]), spec_from_dict(spec_dict()))
-    ksp = solvers.make_cholesky_ksp(problem.K_clamped)
+    ksp = solvers.make_cholesky_ksp(problem.clamped_stiffness())
     yield problem, ksp
     ksp.destroy()
     problem.destroy()
@@ -58,7 +58,7 @@ def test_double_eigenvalues_of_a_square_bar_are_both_found(square_bar):
 
 def test_a_tiny_model_exhausts_the_krylov_space_and_is_exact():
     problem = build_problem(box_mesh(0.05, 0.01, 0.01, [2, 1, 1]), spec_from_dict(spec_dict()))
-    ksp = solvers.make_cholesky_ksp(problem.K_clamped)
+    ksp = solvers.make_cholesky_ksp(problem.clamped_stiffness())
     try:
         free = 3 * 3 * 3 * 3  # interior P2 nodes of a 2x1x1 box: the middle layer
         r = block_lanczos(problem, ksp, 6, tol=1e-12, block=6)

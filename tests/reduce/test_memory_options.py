@@ -85,7 +85,7 @@ def test_an_out_of_core_request_that_is_lost_is_caught(box, monkeypatch, tmp_pat
     monkeypatch.setattr(solvers, "mumps_controls", losing)
     try:
         with pytest.raises(CheckError, match="wrote no factor file"):
-            solvers.make_cholesky_ksp(problem.K_clamped, out_of_core_dir=tmp_path)
+            solvers.make_cholesky_ksp(problem.clamped_stiffness(), out_of_core_dir=tmp_path)
     finally:
         problem.destroy()
 

@@ -57,7 +57,7 @@ def stiffness():
     """K_clamped of a block whose separators are large enough for BLR to compress (16k DOFs)."""
     mesh = box_mesh(0.1, 0.08, 0.07, [10, 8, 7], cell=dolfinx.mesh.CellType.tetrahedron)
     problem = build_problem(mesh, spec_from_dict(spec_dict()))
-    yield problem.K_clamped
+    yield problem.clamped_stiffness()
     problem.destroy()
 
 

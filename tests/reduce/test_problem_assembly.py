@@ -47,10 +47,11 @@ def _csr_differences(A: PETSc.Mat, B: PETSc.Mat) -> tuple[int, float]:
 def check_clamped_equal_bc_assembly(cmesh) -> dict:
     """Compare both clamped matrices with the Dirichlet assemblies; return the numbers."""
     problem = build_problem(cmesh, spec_from_dict(spec_dict()))
-    mass = problem.clamped_mass()
+    mass, stiffness = problem.clamped_mass(), problem.clamped_stiffness()
     try:
-        found = {"M_masked": _masked_product_difference(problem, mass)}
-        matrices = {"K": problem.K_clamped, "M": mass}
+        found = {"M_masked": _masked_product_difference(problem, mass),
+                 "K_masked": _masked_stiffness_difference(problem, stiffness)}
+        matrices = {"K": stiffness, "M": mass}
         for name, form, diagonal in (
                 ("K", operators.stiffness_form(problem.V, problem.coefficients), 1.0),
                 ("M", operators.mass_form(problem.V, problem.coefficients), 0.0)):
@@ -65,6 +66,7 @@ def check_clamped_equal_bc_assembly(cmesh) -> dict:
             ref.destroy()
     finally:
         mass.destroy()
+        stiffness.destroy()
         problem.destroy()
     return found
 
@@ -79,8 +81,17 @@ def _masked_product_difference(problem, mass) -> float:
     return problem.comm.allreduce(diff, op=MPI.MAX)
 
 
+def _masked_stiffness_difference(problem, stiffness) -> float:
+    """Largest |K_clamped X − (D K D X + (I − D) X)|: Problem.clamped_stiffness_times, which
+    replaces the stored clamped stiffness after the factorisation (all ranks)."""
+    X = np.random.default_rng(4).standard_normal((problem.n_owned, 5))
+    diff = linalg.apply(stiffness, X) - problem.clamped_stiffness_times(X)
+    return problem.comm.allreduce(float(np.abs(diff).max(initial=0.0)), op=MPI.MAX)
+
+
 def _assert_equal(found: dict) -> None:
     assert found["M_masked"] == 0.0  # bit for bit
+    assert found["K_masked"] == 0.0
     for name in ("K", "M"):
         assert tuple(found[name]) == (0, 0.0), name  # same pattern, same values bit for bit
         assert found[f"{name}_diagonal"] == 0.0  # the reference really is clamped

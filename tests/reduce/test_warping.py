@@ -199,7 +199,7 @@ def test_rigid_deflation_fields_come_from_the_constraint_modes(node):
     if node is not None:
         spec["interface"]["q"]["node"] = [L + node[0], node[1], node[2]]
     problem = build_problem(sheet(), spec_from_dict(spec))
-    ksp = solvers.make_cholesky_ksp(problem.K_clamped, prefix="t_rigid_")
+    ksp = solvers.make_cholesky_ksp(problem.clamped_stiffness(), prefix="t_rigid_")
     try:
         V = constraint_modes(problem, ksp)
         for side in ("p", "q"):

@@ -35,7 +35,7 @@ def bar(request):
     """A bar 0.1 x 0.04 x 0.01 m (P2 hexahedra), its clamped factor and constraint modes."""
     problem = build_problem(box_mesh(0.1, 0.04, 0.01, request.param),
                             spec_from_dict(spec_dict(warping=(True, True))))
-    factor = Factor(solvers.make_cholesky_ksp(problem.K_clamped, prefix="t_layer_"))
+    factor = Factor(solvers.make_cholesky_ksp(problem.clamped_stiffness(), prefix="t_layer_"))
     V = constraint_modes(problem, factor)
     yield problem, factor, V
     factor.destroy()
@@ -157,7 +157,7 @@ def test_a_layer_keeps_only_what_is_connected_to_its_interface(tmp_path):
 
     problem = build_problem(read_mesh(fork(tmp_path / "fork.msh")),
                             spec_from_dict(spec_dict(warping=(True, False))))
-    factor = Factor(solvers.make_cholesky_ksp(problem.K_clamped, prefix="t_fork_"))
+    factor = Factor(solvers.make_cholesky_ksp(problem.clamped_stiffness(), prefix="t_fork_"))
     try:
         _, prec = layer_schur(problem, "p", 1.0)
         assert prec.thickness_m > 0.004  # wider than the gap: arm q is within reach
