@@ -177,10 +177,15 @@ def reduce_component(spec: Spec | dict | str | Path, *, mesh: ComponentMesh | No
     check_mesh(mesh.mesh, spec.mesh.min_quality, where=str(mesh.source.get("file") or "mesh"),
                unit=spec.mesh.length_unit, scale=spec.mesh.scale)
     problem = build_problem(mesh, spec)
-    stages.done("assembly")
+    K_clamped = None
     try:
-        return _reduce(problem, spec, stages, keep_basis, mode_shapes, tuple(prescribed))
+        K_clamped = problem.clamped_stiffness()  # freed once factorised (_factorize)
+        stages.done("assembly")
+        return _reduce(problem, K_clamped, spec, stages, keep_basis, mode_shapes,
+                       tuple(prescribed))
     finally:
+        if K_clamped is not None:
+            K_clamped.destroy()
         problem.destroy()
 
 
@@ -204,12 +209,13 @@ def _load_mesh(spec: Spec, comm: MPI.Comm) -> ComponentMesh:
     return cmesh
 
 
-def _reduce(problem: Problem, spec: Spec, stages: _Stages, keep_basis: bool,
-            mode_shapes: bool, prescribed: tuple[PrescribedTrace, ...] = ()) -> Reduction:
+def _reduce(problem: Problem, K_clamped: PETSc.Mat, spec: Spec, stages: _Stages,
+            keep_basis: bool, mode_shapes: bool,
+            prescribed: tuple[PrescribedTrace, ...] = ()) -> Reduction:
     count0 = solvers.factorization_count()
     _check_scale(problem, spec)
     with _scratch(spec, problem.comm) as ooc_dir:
-        factor, ooc = _factorize(problem, spec, ooc_dir)
+        factor, ooc = _factorize(problem, K_clamped, spec, ooc_dir)
         stages.done("factorization")
         try:
             settings = solvers.factor_settings(factor.ksp) | {"out_of_core_files": ooc}
@@ -242,13 +248,18 @@ def _scratch(spec: Spec, comm: MPI.Comm):
     return solvers.out_of_core_folder(spec.solver.out_of_core_dir, comm)
 
 
-def _factorize(problem: Problem, spec: Spec, ooc_dir: Path | None) -> tuple[Factor, dict]:
-    """The clamped factor with the spec's MUMPS settings, and its out-of-core files."""
+def _factorize(problem: Problem, K_clamped: PETSc.Mat, spec: Spec,
+               ooc_dir: Path | None) -> tuple[Factor, dict]:
+    """The clamped factor with the spec's MUMPS settings, and its out-of-core files.
+
+    ``K_clamped`` (:meth:`Problem.clamped_stiffness`) is destroyed once factorised: MUMPS
+    keeps its own copy, and the factor's products with it are the masked products of K
+    (:meth:`Problem.clamped_stiffness_times`), so it is not in memory during the modes.
+    """
     sv = spec.solver
     blr = solvers.choose_blr(sv.blr, problem.n_dofs)
     memory = {"compress_contribution_blocks": sv.compress_contribution_blocks,
               "blr_variant": BLR_VARIANTS[sv.blr_variant], "memory_limit_mb": sv.memory_limit_mb}
-    K_clamped = problem.clamped_stiffness()
     try:
         with _numerical("factorization of the clamped stiffness"):
             ksp = solvers.make_cholesky_ksp(K_clamped, blr=blr, blr_tolerance=sv.blr_tolerance,
