@@ -87,7 +87,7 @@ def solve_dirichlet(problem: Problem, ksp: Factor | PETSc.KSP, values: np.ndarra
 
     Args:
         problem: the FE model.
-        ksp: the factorisation of ``problem.K_clamped`` (a KSP: exact; a
+        ksp: the factorisation of ``problem.clamped_stiffness()`` (a KSP: exact; a
             :class:`~reduce.factor.Factor`: exact or corrected by CG).
         values: block (n_owned, k) of prescribed displacements; only its rows on the
             interface DOFs of both sides are used (zeros there = clamped).
