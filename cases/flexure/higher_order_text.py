@@ -104,4 +104,15 @@ NU0 = """\
 - **ν = 0** (the cuts without the elongation and shear patterns, which are rigid or
   dependent at ν = 0: `higher_order_study.NU0_PATTERNS`): SE-CDH has {verdict0}. The
   quadratic chain on the same coordinates has {lin0_f} in modes 1–4 and {lin0_phi} in
-  ϕ(M), the exact energy on them {bound0_f} and {bound0_phi}."""
+  ϕ(M), the exact energy on them {bound0_f} and {bound0_phi}. So "no worse than today"
+  is not met at ν = 0 either, although there the sections' twist stiffness hardly changes
+  along the path (solid +0 … +2 %) and the section-level checks are as good as at ν = 0.3.
+- **Where the chain's error comes from (partly open).** At ±0.4 N m the SE-CDH chain's
+  coordinates are those of the exact path (section 2: ε1 within 0.1 %, ε5 within 0.05 %,
+  ν = 0.3 and ν = 0, measured once), so the chain does not wander off the sampled plane;
+  the errors are the polynomial's own at the end of its range. Presumably the reactions'
+  axial-force error (above), which costs little energy but enters the stress stiffening
+  Σ σ_i ∂²ε_i of the tangent through the first-order ε1 of Eq. (14b); not measured. An
+  energy written in the second-order elongation ε1* (as the SPACAR beam does) would carry
+  the chord shortening in the kinematics instead of in C and Q of size S₁₁; that needs the
+  file item to name its strain definition (a contract change), not done."""
