@@ -37,6 +37,8 @@ SETTINGS = {
     "blr+cb": ("true", "compress_contribution_blocks = true"),
     "blr+ucfs": ("true", 'blr_variant = "UCFS"'),
     "blr+cb+ooc": ("true", "compress_contribution_blocks = true\nout_of_core = true"),
+    "blr-fr+cb+ooc": ("true", 'compress_contribution_blocks = true\nout_of_core = true\n'
+                              'blr_factors = "full-rank"'),
 }
 
 HEADER = ("| DOFs | ranks | settings | factor, read back | estimate in core: full rank / BLR "

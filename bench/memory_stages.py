@@ -84,11 +84,20 @@ def main() -> None:
     p.add_argument("--normal", type=int, default=6)
     p.add_argument("--blr", default="false")
     p.add_argument("--extra", default="", help="more [solver] lines")
+    p.add_argument("--petsc", nargs="*", default=[],
+                   help="PETSc options KEY=VALUE, e.g. reduce_clamped_mat_mumps_icntl_35=3")
     p.add_argument("--out", type=Path, default=None)
     args = p.parse_args()
     memory, sizes = StageMemory(), {}
     from reduce.pipeline import reduce
     from reduce.spec import load_spec
+
+    if args.petsc:
+        from petsc4py import PETSc
+
+        for item in args.petsc:
+            key, _, value = item.partition("=")
+            PETSc.Options()[key] = value
 
     memory.mark("imports")
     instrument(memory, sizes)
@@ -108,11 +117,12 @@ def main() -> None:
     f = r.data.provenance["solver"]["factor"]
     result = {"n_dofs": r.n_dofs, "stages": memory.stages, "peak_mb": memory.peak_mb,
               "matrices": sizes, "mumps_mb": f["memory_mb"],
-              "factor_entries": f["INFOG(29)_factor_entries"],
+              "factor_entries": f["INFOG(29)_factor_entries"], "factor": f,
               "frequencies_hz": r.frequencies_hz.tolist(), "S_bar": r.S_bar.tolist(),
               "M_bar": r.M_bar.tolist()}
     print(f"{r.n_dofs} DOFs, peak {memory.peak_mb:.0f} MB, INFOG(22) "
-          f"{f['memory_mb']['INFOG(22)_used_sum']} MB")
+          f"{f['memory_mb']['INFOG(22)_used_sum']} MB, ICNTL(35) {f['ICNTL(35)']}, "
+          f"(22) {f['ICNTL(22)']}; {f['memory_mb']}")
     for name, e in memory.stages.items():
         print(f"  {name:45s} rss {e['rss_mb']:8.1f}  peak {e['peak_mb']:8.1f}")
     for name, e in sizes.items():

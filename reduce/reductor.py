@@ -45,7 +45,7 @@ from reduce.output import ModeShapes
 from reduce.problem import Problem, build_problem
 from reduce.quality import check_mesh
 from reduce.spec import Spec, load_spec, spec_from_dict
-from reduce.spec.settings import BLR_VARIANTS
+from reduce.spec.settings import BLR_FACTORS, BLR_VARIANTS
 from superelement.errors import CheckError, LinearDependenceError, NumericalError, SpecError
 from superelement.file import MU_E_INDEX, MU_NAMES, SuperelementData
 
@@ -259,7 +259,8 @@ def _factorize(problem: Problem, K_clamped: PETSc.Mat, spec: Spec,
     sv = spec.solver
     blr = solvers.choose_blr(sv.blr, problem.n_dofs)
     memory = {"compress_contribution_blocks": sv.compress_contribution_blocks,
-              "blr_variant": BLR_VARIANTS[sv.blr_variant], "memory_limit_mb": sv.memory_limit_mb}
+              "blr_variant": BLR_VARIANTS[sv.blr_variant], "memory_limit_mb": sv.memory_limit_mb,
+              "blr_factors": BLR_FACTORS[sv.blr_factors]}
     try:
         with _numerical("factorization of the clamped stiffness"):
             ksp = solvers.make_cholesky_ksp(K_clamped, blr=blr, blr_tolerance=sv.blr_tolerance,
@@ -476,7 +477,7 @@ def _solver_record(spec: Spec, extra: dict) -> dict:
     sv = spec.solver
     return {"blr": sv.blr, "blr_applied": extra["factor"]["ICNTL(35)"] != 0,
             "blr_auto_dofs": solvers.BLR_AUTO_DOFS, "blr_tolerance": sv.blr_tolerance,
-            "blr_variant": sv.blr_variant,
+            "blr_variant": sv.blr_variant, "blr_factors": sv.blr_factors,
             "compress_contribution_blocks": sv.compress_contribution_blocks,
             "out_of_core": sv.out_of_core, "out_of_core_dir": None if sv.out_of_core_dir is None
             else str(sv.out_of_core_dir), "memory_limit_mb": sv.memory_limit_mb,

@@ -82,16 +82,19 @@ def choose_blr(setting: bool | str, n_dofs: int) -> bool:
 
 def mumps_controls(*, blr: bool = False, blr_tolerance: float = 1e-8,
                    out_of_core: bool = False, compress_contribution_blocks: bool = False,
-                   blr_variant: int = 0, memory_limit_mb: int = 0) -> tuple[dict, dict]:
+                   blr_variant: int = 0, memory_limit_mb: int = 0,
+                   blr_factors: int = 1) -> tuple[dict, dict]:
     """The ICNTL and CNTL entries the project requests.
 
     METIS; BLR with its tolerance, variant and (optionally) compressed contribution
-    blocks; the factor out of core; a working-memory limit.  The BLR settings are
+    blocks, its factors compressed (ICNTL(35) = 1) or stored full rank (3); the factor out
+    of core; a working-memory limit.  The BLR settings are
     requested only with BLR (MUMPS ignores them otherwise).
     """
     icntl, cntl = {7: ORDERING}, {}
     if blr:
-        icntl |= {35: 1, 36: int(blr_variant), 37: int(compress_contribution_blocks)}
+        icntl |= {35: int(blr_factors), 36: int(blr_variant),
+                  37: int(compress_contribution_blocks)}
         cntl[7] = float(blr_tolerance)
     if out_of_core:
         icntl[22] = 1

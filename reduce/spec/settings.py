@@ -13,6 +13,10 @@ from superelement.tomlkit import Table, elastic
 EIGEN_METHODS = ("block-lanczos", "krylov-schur")
 #: MUMPS's BLR variants by ICNTL(36): factor–update–solve–compress, or compress earlier.
 BLR_VARIANTS = {"UFSC": 0, "UCFS": 1}
+#: ``solver.blr_factors`` -> ICNTL(35): the BLR factors kept compressed (1), or BLR during
+#: the factorisation only and the factors stored full rank (3; out of core they all go
+#: to disk, where MUMPS keeps compressed ones in memory).
+BLR_FACTORS = {"compressed": 1, "full-rank": 3}
 #: Longest out-of-core folder path: MUMPS keeps 255 characters of it, and its file names
 #: and the run's own subfolder are added.
 OOC_DIR_MAX = 200
@@ -76,8 +80,11 @@ class SolverSpec:
     ``out_of_core_dir`` made for the run and removed after it (None: the system's
     temporary folder, ``tempfile.gettempdir()``); ``compress_contribution_blocks``: BLR
     compression of the contribution blocks as well, ICNTL(37) = 1; ``blr_variant``:
-    "UFSC" or "UCFS", ICNTL(36); ``memory_limit_mb``: the working memory MUMPS may
-    allocate per rank, ICNTL(23) (0: its own estimate).
+    "UFSC" or "UCFS", ICNTL(36); ``blr_factors``: "compressed" (ICNTL(35) = 1) or
+    "full-rank" (ICNTL(35) = 3: BLR during the factorisation only, the factors
+    decompressed and stored full rank, which out of core puts all of them on disk);
+    ``memory_limit_mb``: the working memory MUMPS may allocate per rank, ICNTL(23) (0:
+    its own estimate).
     """
 
     blr: bool | str = "auto"
@@ -92,6 +99,7 @@ class SolverSpec:
     out_of_core_dir: Path | None = None
     compress_contribution_blocks: bool = False
     blr_variant: str = "UFSC"
+    blr_factors: str = "compressed"
     memory_limit_mb: int = 0
 
 
@@ -180,11 +188,12 @@ def _memory(t: Table, blr) -> dict:
     found = {"out_of_core": t.boolean("out_of_core", False),
              "compress_contribution_blocks": t.boolean("compress_contribution_blocks", False),
              "blr_variant": t.choice("blr_variant", tuple(BLR_VARIANTS), "UFSC"),
+             "blr_factors": t.choice("blr_factors", tuple(BLR_FACTORS), "compressed"),
              "memory_limit_mb": t.integer("memory_limit_mb", 0, minimum=0)}
     if "out_of_core_dir" in t and not found["out_of_core"]:
         t.fail("solver.out_of_core_dir needs out_of_core = true (the factor stays in memory "
                "otherwise)")
-    for key in ("compress_contribution_blocks", "blr_variant"):
+    for key in ("compress_contribution_blocks", "blr_variant", "blr_factors"):
         if key in t and blr is False:
             t.fail(f'solver.{key} is a block low-rank setting: it needs blr = true or "auto"')
     return found

@@ -100,6 +100,19 @@ def test_blr_memory_controls_are_read_back(box, in_core, tmp_path):
     _same(r, in_core, 1e-11)  # the corrected BLR solves: as accurate as exact ones
 
 
+def test_blr_factors_stored_full_rank_out_of_core(box, in_core, tmp_path):
+    """ICNTL(35) = 3: BLR in the factorisation only; out of core every factor is on disk."""
+    r = _reduce(box, blr=True, blr_factors="full-rank", compress_contribution_blocks=True,
+                out_of_core=True, out_of_core_dir=str(tmp_path))
+    solver = r.data.provenance["solver"]
+    assert (solver["factor"]["ICNTL(35)"], solver["factor"]["ICNTL(22)"]) == (3, 1)
+    assert solver["blr_factors"] == "full-rank"
+    files = solver["factor"]["out_of_core_files"]
+    # every factor entry, full rank, is in the file (8 bytes each)
+    assert files["mb"] * 2**20 >= 8 * solver["factor"]["INFOG(29)_factor_entries"]
+    _same(r, in_core, 1e-11)  # still an approximate factor: the solves are corrected
+
+
 def test_memory_limit_is_applied_and_a_too_small_one_fails(box, in_core):
     memory = in_core.data.provenance["solver"]["factor"]["memory_mb"]
     need = memory["INFOG(16)_estimate_in_core_max"]
@@ -121,6 +134,8 @@ def test_memory_limit_is_applied_and_a_too_small_one_fails(box, in_core):
     ({"out_of_core_dir": "."}, "needs out_of_core = true"),
     ({"blr": False, "compress_contribution_blocks": True}, "needs blr = true"),
     ({"blr": True, "blr_variant": "FSCU"}, "blr_variant must be one of"),
+    ({"blr": True, "blr_factors": "low-rank"}, "blr_factors must be one of"),
+    ({"blr": False, "blr_factors": "full-rank"}, "needs blr = true"),
     ({"memory_limit_mb": -1}, "memory_limit_mb must be"),
 ])
 def test_bad_memory_settings_are_refused(tmp_path, solver, message):
