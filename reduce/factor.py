@@ -93,8 +93,8 @@ class Factor:
             return solvers.solve_block(self.ksp, self.A, B)
         D = linalg.dense(self.A, B)
         Y = solvers.block_solve(self.ksp, D)
+        D.destroy()  # before the copy: one block fewer at the peak
         out = linalg.to_block(Y)
-        D.destroy()
         Y.destroy()
         return out
 

@@ -13,17 +13,20 @@ from petsc4py import PETSc
 import numpy as np
 
 
-def dense(A: PETSc.Mat, X: np.ndarray, *, like_columns: bool = False) -> PETSc.Mat:
+def dense(A: PETSc.Mat, X: np.ndarray | None, *, like_columns: bool = False,
+          columns: int = 0) -> PETSc.Mat:
     """A dense PETSc matrix holding the block X, row-distributed like the rows of ``A``.
 
     With ``like_columns`` it is distributed like the columns of ``A`` instead (the
-    right operand of A·X for a rectangular ``A``).
+    right operand of A·X for a rectangular ``A``).  X None: ``columns`` columns of zeros
+    (PETSc allocates them zeroed; no block is copied).
     """
     n_local, n_global = A.getSizes()[1 if like_columns else 0]
-    D = PETSc.Mat().createDense(((n_local, n_global), (PETSc.DECIDE, X.shape[1])),
-                                comm=A.getComm())
+    k = columns if X is None else X.shape[1]
+    D = PETSc.Mat().createDense(((n_local, n_global), (PETSc.DECIDE, k)), comm=A.getComm())
     D.setUp()
-    D.getDenseArray(readonly=False)[:] = X
+    if X is not None:
+        D.getDenseArray(readonly=False)[:] = X
     D.assemble()
     return D
 
@@ -37,8 +40,8 @@ def apply(A: PETSc.Mat, X: np.ndarray) -> np.ndarray:
     """The block A X (one MatMatMult)."""
     D = dense(A, X)
     AD = A.matMult(D)
+    D.destroy()  # before the copy: one block fewer at the peak
     out = to_block(AD)
-    D.destroy()
     AD.destroy()
     return out
 

@@ -129,7 +129,10 @@ class Problem:
         1·x exactly.
         """
         free = self.free_mask[:, None]
-        return free * linalg.apply(self.K, free * X) + (1.0 - free) * X
+        out = linalg.apply(self.K, free * X)
+        out *= free  # in place: the clamped rows are then replaced by X's (1·x = x)
+        out[self.clamped_dofs] = X[self.clamped_dofs]
+        return out
 
     def clamped_mass(self) -> PETSc.Mat:
         """M with both interfaces clamped (rows and columns cleared, 0 on the diagonal).

@@ -278,11 +278,12 @@ def solve_block(ksp: PETSc.KSP, A: PETSc.Mat, B: np.ndarray) -> np.ndarray:
         indptr.astype(PETSc.IntType), indices.astype(PETSc.IntType), values))
     Bt.assemble()
     Bs = PETSc.Mat().createTranspose(Bt)
-    Xm = linalg.dense(A, np.zeros_like(B))
+    Xm = linalg.dense(A, None, columns=k)
     ksp.getPC().getFactorMatrix().matSolve(Bs, Xm)
-    X = linalg.to_block(Xm)
-    for m in (Bt, Bs, Xm):
+    for m in (Bt, Bs):
         m.destroy()
+    X = linalg.to_block(Xm)
+    Xm.destroy()
     return X
 
 

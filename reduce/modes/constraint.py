@@ -68,7 +68,10 @@ class InterfaceRows:
         return out
 
     def lift(self, G: np.ndarray) -> np.ndarray:
-        """K G for a block G that vanishes off the interface rows (n_owned, k)."""
+        """K G for a block G that vanishes off the interface rows (n_owned, k).
+
+        Only G's interface rows are read, so G may hold anything elsewhere.
+        """
         D = linalg.dense(self.Kc, G[self.rows])
         KD = self.Kc.transposeMatMult(D)
         out = linalg.to_block(KD)
@@ -98,10 +101,14 @@ def solve_dirichlet(problem: Problem, ksp: Factor | PETSc.KSP, values: np.ndarra
         Block (n_owned, k): K u = 0 on the free DOFs, u = values on the interfaces.
     """
     fixed = problem.clamped_dofs
-    G = np.zeros_like(values)
-    G[fixed] = values[fixed]
-    B = -(linalg.apply(problem.K, G) if rows is None else rows.lift(G))
-    B[fixed] = G[fixed]
+    if rows is None:
+        G = np.zeros_like(values)
+        G[fixed] = values[fixed]
+        B = -linalg.apply(problem.K, G)
+        del G
+    else:  # the lift reads the interface rows only: no copy of the block
+        B = -rows.lift(values)
+    B[fixed] = values[fixed]
     return as_factor(ksp).solve(B, sparse=True)
 
 

@@ -64,7 +64,9 @@ class Pencil:
 
     def M_times(self, X: np.ndarray) -> np.ndarray:
         """M_clamped X, as M with the clamped entries masked (the same numbers bit for bit)."""
-        return self.free * linalg.apply(self.M, self.free * X)
+        out = linalg.apply(self.M, self.free * X)
+        out *= self.free  # in place: one block fewer than free * (M (free X))
+        return out
 
     def gram(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
         """Xᵀ Y summed over ranks."""
