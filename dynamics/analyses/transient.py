@@ -109,7 +109,10 @@ class TransientSettings:
             size of each coordinate (:func:`~dynamics.analyses.genalpha.natural_sizes`).
         natural_atol: the absolute tolerance in natural units (used when atol is None).
         adaptive: False = fixed step h0.
-        newton_tol: Newton stops when the weighted increment RMS is below this.
+        newton_tol: Newton stops when its estimated distance to the solution, in the
+            weighted RMS norm of the error test (a step is accepted at ≤ 1), is below
+            this: 1e-3, i.e. 1000× below the local error tolerance (Hairer & Wanner,
+            Solving ODEs II, Sect. IV.8, advise 1e-1…1e-2 of it).
         ctol: Newton also requires max |c| ≤ ctol.
         max_iterations: Newton iterations per step.
         max_steps: attempted steps before giving up.
@@ -133,7 +136,7 @@ class TransientSettings:
     atol: float | None = None
     natural_atol: float = 1e-6
     adaptive: bool = True
-    newton_tol: float = 1e-6
+    newton_tol: float = 1e-3
     ctol: float = 1e-10
     max_iterations: int = 12
     max_steps: int = 200_000

@@ -100,7 +100,8 @@ def test_modified_newton_matches_full_newton(monkeypatch):
         model, gravity=np.array([0.0, 0.0, -9.81]),
         strain_loads=tuple(dataclasses.replace(s, time_function=CosinePulse(0.1))
                            for s in model.strain_loads))
-    settings = tr.TransientSettings(h0=1e-4, rtol=1e-4, atol=1e-7, adaptive=False)
+    settings = tr.TransientSettings(h0=1e-4, rtol=1e-4, atol=1e-7, adaptive=False,
+                                    newton_tol=1e-6)   # strict, so that both iterate
     modified = tr.solve_transient(Assembly(model), 0.01, settings=settings)
     monkeypatch.setattr(tr, "RATE_REFRESH", 0.0)     # refresh at every iteration
     monkeypatch.setattr(tr, "FULL_REFRESH", 0)
