@@ -39,14 +39,10 @@ ROOT = Path(__file__).resolve().parents[1]
 #: of issue 12 on top, which changed no number).
 BEFORE = "33e402a"
 
-SCENARIO = r'''
-import json, sys, time
-import numpy as np
-sys.path.insert(0, "{root}/tests/dynamics")
-from dynamics.analyses.transient import (GeneralizedAlpha, TransientSettings,
-                                         mechanical_energy, momenta, solve_transient)
+#: The two scenarios' models, shared with bench/dynamics_speed.py: ``asm``, ``q0``, ``v0``
+#: for the scenario ``name`` (format field ``superelement``: the demo superelement file).
+MODEL_SETUP = r'''
 from dynamics.assembly import Assembly
-name, t_end, rtol, atol, rho = "{name}", {t_end}, {rtol}, {atol}, {rho}
 if name == "mechanism":
     from mechanism_model import cross_hinge_model
     from dynamics.model import CosinePulse
@@ -69,6 +65,16 @@ else:
     q0 = solve_static(build(True), 4).final_q
     xi = rigid_motion_generators(asm, q0)
     v0 = 20.0 * (xi[3] + 0.5 * xi[4] + xi[5]) + 0.3 * xi[0]
+'''
+
+SCENARIO = r'''
+import json, sys, time
+import numpy as np
+sys.path.insert(0, "{root}/tests/dynamics")
+from dynamics.analyses.transient import (GeneralizedAlpha, TransientSettings,
+                                         mechanical_energy, momenta, solve_transient)
+name, t_end, rtol, atol, rho = "{name}", {t_end}, {rtol}, {atol}, {rho}
+''' + MODEL_SETUP + r'''
 tol = {{k: x for k, x in (("rtol", rtol), ("atol", atol)) if x is not None}}
 settings = TransientSettings(h0=1e-4, scheme=GeneralizedAlpha(rho), **tol)
 t0, c0 = time.perf_counter(), time.process_time()

@@ -30,6 +30,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from dynamics_before_after import MODEL_SETUP, before_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,30 +39,8 @@ import json, sys, time
 import numpy as np
 sys.path.insert(0, "{root}/tests/dynamics")
 from dynamics.analyses.transient import GeneralizedAlpha, TransientSettings, solve_transient
-from dynamics.assembly import Assembly
 name, t_end, rtol, atol = "{name}", {t_end}, {rtol}, {atol}
-if name == "mechanism":
-    from mechanism_model import cross_hinge_model
-    from dynamics.model import CosinePulse
-    model, hinge = cross_hinge_model(0.5, 9.81, CosinePulse(0.1))
-    asm, q0, v0 = Assembly(model), None, None
-else:
-    from dynamics.analyses.static import solve_static
-    from dynamics.analyses.transient import rigid_motion_generators
-    from dynamics.api import Mechanism
-    from superelement.file import read
-    data = read("{superelement}")
-    def build(clamped):
-        m = Mechanism()
-        m.node("a", [0, 0, 0]); m.node("b", [data.l0, 0, 0])
-        m.superelement("a", "b", data)
-        if clamped:
-            m.fix("a"); m.force("b", [0.0, 1.0, 2.0])
-        return Assembly(m.build())
-    asm = build(False)
-    q0 = solve_static(build(True), 4).final_q
-    xi = rigid_motion_generators(asm, q0)
-    v0 = 20.0 * (xi[3] + 0.5 * xi[4] + xi[5]) + 0.3 * xi[0]
+''' + MODEL_SETUP + r'''
 settings = TransientSettings(h0=1e-4, rtol=rtol, atol=atol, scheme=GeneralizedAlpha(0.8))
 c0, t0 = time.process_time(), time.perf_counter()
 r = solve_transient(asm, t_end, q0=q0, v0=v0, settings=settings)
@@ -73,14 +52,6 @@ print("RESULT " + json.dumps(dict(
 
 #: name -> (t_end, rtol, atol)
 SCENARIOS = {"mechanism": (0.4, 1e-4, 1e-6), "free": (1.0, 1e-4, 1e-6)}
-
-
-def before_tree(rev: str, into: Path) -> Path:
-    """The packages ``dynamics`` and ``superelement`` of commit ``rev`` extracted into ``into``."""
-    archive = subprocess.run(["git", "archive", rev, "dynamics", "superelement"], cwd=ROOT,
-                             capture_output=True, check=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
-    return into
 
 
 def run(tree: Path, name: str, superelement: Path, tighten: float = 1.0) -> dict:
