@@ -277,24 +277,32 @@ def splice(page: str, lines: list[str]) -> str:
     return page[:i] + block + "\n\n" + page[i:]
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m cases.flexure.cut_study [--out DIR] [--docs DIR] [--no-reuse]``.
+def study_arguments(prog: str, description: str | None):
+    """The command line of a study that writes its section of flexure.md.
 
-    Runs (or, by default, reads back) the study and replaces its section in flexure.md.
+    ``--out``, ``--docs``, ``--no-reuse``; also :mod:`cases.flexure.higher_order_page`'s.
     """
     import argparse
-    import sys
 
-    from cases import common
-
-    parser = argparse.ArgumentParser(prog="python -m cases.flexure.cut_study",
-                                     description=__doc__,
+    parser = argparse.ArgumentParser(prog=prog, description=description,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out/flexure", help="work folder")
     parser.add_argument("--docs", default=str(Path(__file__).resolve().parents[2] / "docs"
                                               / "cases"), help="folder with flexure.md")
     parser.add_argument("--no-reuse", action="store_true", help="compute everything again")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m cases.flexure.cut_study [--out DIR] [--docs DIR] [--no-reuse]``.
+
+    Runs (or, by default, reads back) the study and replaces its section in flexure.md.
+    """
+    import sys
+
+    from cases import common
+
+    args = study_arguments("python -m cases.flexure.cut_study", __doc__).parse_args(argv)
     say = common.progress_printer(False, sys.stderr, prefix="flexure: ")
     study = run(Flexure(), Path(args.out), not args.no_reuse, say)
     page = Path(args.docs) / "flexure.md"

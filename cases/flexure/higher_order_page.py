@@ -8,7 +8,6 @@ after the cut-study section).
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 from pathlib import Path
@@ -17,7 +16,7 @@ import numpy as np
 
 from cases.flexure import higher_order as ho
 from cases.flexure import higher_order_study as hs
-from cases.flexure.cut_study import _worst
+from cases.flexure.cut_study import _worst, study_arguments
 from cases.flexure.parameters import Flexure
 from superelement.atomic import save_figure, write_text_atomic
 
@@ -184,13 +183,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     from cases import common
 
-    parser = argparse.ArgumentParser(prog="python -m cases.flexure.higher_order_page",
-                                     description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/flexure", help="work folder")
-    parser.add_argument("--docs", default=str(Path(__file__).resolve().parents[2] / "docs"
-                                              / "cases"), help="folder with flexure.md")
-    parser.add_argument("--no-reuse", action="store_true", help="compute everything again")
+    parser = study_arguments("python -m cases.flexure.higher_order_page", __doc__)
     parser.add_argument("--nu0", action="store_true", help="also the ν = 0 study")
     args = parser.parse_args(argv)
     say = common.progress_printer(False, sys.stderr, prefix="flexure: ")
