@@ -115,3 +115,19 @@ def craig_bampton_bar(L, E, G, rho, A, I_y, I_z, J, n_elements=4, n_modes=2, R0=
         eta_kinds=("normal",) * n_modes,
         normal_frequencies_hz=np.sqrt(w2[:n_modes]) / (2 * np.pi),
         provenance={"source": "tests/dynamics/beam_superelement.py (Craig-Bampton)"})
+
+
+def bar_mechanism(data, length, clamped=False, name="bar"):
+    """One superelement from node a at the origin to node b at (length, 0, 0): free, or
+    with a clamped and a tip load (0, 2, 5) N at b — the bent-and-released bar of the
+    conservation tests."""
+    from dynamics.api import Mechanism
+
+    mech = Mechanism(name)
+    mech.node("a", [0, 0, 0])
+    mech.node("b", [length, 0, 0])
+    mech.superelement("a", "b", data)
+    if clamped:
+        mech.fix("a")
+        mech.force("b", [0.0, 2.0, 5.0])
+    return mech

@@ -14,13 +14,12 @@
 
 import numpy as np
 import pytest
-from beam_superelement import craig_bampton_bar
+from beam_superelement import bar_mechanism, craig_bampton_bar
 from flexure_data_helpers import ALU
 
 from dynamics.analyses.invariants import conserved_quantities, rigid_motion_generators
 from dynamics.analyses.static import solve_static
 from dynamics.analyses.transient import GeneralizedAlpha, TransientSettings, solve_transient
-from dynamics.api import Mechanism
 from dynamics.assembly import Assembly, LoadState
 from dynamics.elements.cross_section import circle
 from dynamics.elements.point_mass import PointMass
@@ -33,14 +32,7 @@ def _bar(clamped=False):
     """A free Craig–Bampton bar (two coupled fixed-interface modes), or clamped + tip load."""
     data = craig_bampton_bar(L, ALU.E, ALU.G, ALU.rho, SEC.A, SEC.I_y, SEC.I_z, SEC.J,
                              n_elements=4, n_modes=2)
-    mech = Mechanism("free bar")
-    mech.node("a", [0, 0, 0])
-    mech.node("b", [L, 0, 0])
-    mech.superelement("a", "b", data)
-    if clamped:
-        mech.fix("a")
-        mech.force("b", [0.0, 2.0, 5.0])
-    return mech
+    return bar_mechanism(data, L, clamped, name="free bar")
 
 
 def _mixed():

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.optimize
-from beam_superelement import beam_superelement, craig_bampton_bar
+from beam_superelement import bar_mechanism, beam_superelement, craig_bampton_bar
 from element_checks import random_unit_lambda, rigid_motion
 from flexure_data_helpers import ALU
 
@@ -286,16 +286,7 @@ def _released_bar(data, h, t_end=5e-4):
     """The bar bent by a static tip load, released free with a spin; fixed steps h, ρ∞ = 1."""
     from dynamics.analyses.invariants import rigid_motion_generators
 
-    models = []
-    for clamped in (True, False):
-        mech = Mechanism("bar")
-        mech.node("a", [0, 0, 0])
-        mech.node("b", [L, 0, 0])
-        mech.superelement("a", "b", data)
-        if clamped:
-            mech.fix("a")
-            mech.force("b", [0.0, 2.0, 5.0])
-        models.append(mech.build())
+    models = [bar_mechanism(data, L, clamped).build() for clamped in (True, False)]
     q0 = solve_static(Assembly(models[0]), 4).final_q
     asm = Assembly(models[1])
     xi = rigid_motion_generators(asm, q0)
