@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from cases.flexure import compatible as cm
-from cases.flexure.curves import multibody_curves
+from cases.flexure.curves import Curves, multibody_curves
 from cases.flexure.cut_constrained import CutConstrained, CutFields, sweep
 from cases.flexure.parameters import Flexure, LoadPath, Resolution
 from superelement.atomic import write_text_atomic
@@ -94,6 +94,24 @@ def _fe_row(label: str, model: CutConstrained, loads: LoadPath) -> Row:
     return Row(label, m, phi, f)
 
 
+def study_resolution(flexure: Flexure, cells: tuple[int, int, int],
+                     loads: LoadPath) -> Resolution:
+    """The resolution whose quarters are the ``cells`` FE mesh cut in four (the study's)."""
+    return Resolution(quarter_size=flexure.length / cells[0], quarter_thickness=cells[1],
+                      fe_cells=tuple(cells), loads=loads)
+
+
+def linear_chains(sections: cm.Sections, flexure: Flexure, loads: LoadPath
+                  ) -> dict[str, Curves]:
+    """SE-C, SE-CW and SE-CD on ``sections`` (the :data:`KINEMATICS`), swept on ``loads``.
+
+    The chains of linear co-rotated superelements, f1..f4 at every step (by SE label).
+    """
+    chosen = {v.label: v for v in cm.variants(cm.Setup())}
+    return {se: multibody_curves(cm.variant_model(sections, chosen[v], flexure), loads,
+                                 n_modes=4) for v, se in KINEMATICS.items()}
+
+
 @dataclasses.dataclass(frozen=True)
 class Study:
     """The rows of the study (by label) and the mesh and load path they were run on."""
@@ -111,8 +129,7 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
     Labels: "FE", "FE|<SE label>" (cuts held to that chain's kinematics), "<SE label>".
     """
     cells = tuple(cells)
-    resolution = Resolution(quarter_size=flexure.length / cells[0], quarter_thickness=cells[1],
-                            fe_cells=cells, loads=loads)
+    resolution = study_resolution(flexure, cells, loads)
     sections = cm.reduce_quarters(flexure, resolution, work, cm.Setup(), reuse, progress)
     chosen = {v.label: v for v in cm.variants(cm.Setup())}
     store = Path(work) / f"cut_study_{'x'.join(map(str, cells))}_{loads.step:g}.json"
@@ -134,8 +151,7 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
         model = CutConstrained(flexure, cells, cut_fields(rich, full))
         rows["FE|SE-CD6"] = _fe_row("FE|SE-CD6", model, loads)
         write_text_atomic(store, json.dumps([r.to_json() for r in rows.values()]))
-    for v, se in KINEMATICS.items():
-        c = multibody_curves(cm.variant_model(sections, chosen[v], flexure), loads, n_modes=4)
+    for se, c in linear_chains(sections, flexure, loads).items():
         rows[se] = Row(se, c.moment, c.phi, c.frequencies[:, :4])
     c = multibody_curves(cm.variant_model(rich, full, flexure), loads, n_modes=4)
     rows["SE-CD6"] = Row("SE-CD6", c.moment, c.phi, c.frequencies[:, :4])

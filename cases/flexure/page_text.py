@@ -241,10 +241,12 @@ HOW_TO = """## Reproduce
 .venv/bin/python -m cases.flexure.anticlastic  # only the ν = 0 / narrow-sheet study
 .venv/bin/python -m cases.flexure.compatible_page  # only the compatible-modes section
 .venv/bin/python -m cases.flexure.cut_study  # only the cut-constrained FE section (15 min)
+.venv/bin/python -m cases.flexure.side_by_side  # only "All variants side by side" (seconds)
 .venv/bin/python -m cases flexure --coarse   # tiny meshes, 5 steps per side, pages to out/
 .venv/bin/pytest tests/cases/test_flexure.py # the coarse checks (about 35 s)
 .venv/bin/pytest tests/cases/test_flexure_compatible.py # compatible modes, coarse (about 15 s)
 .venv/bin/pytest tests/cases/test_flexure_cut_constrained.py # the cut-constrained FE (15 s)
+.venv/bin/pytest tests/cases/test_flexure_side_by_side.py # side by side, synthetic (3 s)
 ```
 
 - The work folder (`--out`, default `out/flexure`) holds the meshes, the superelement files

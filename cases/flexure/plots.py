@@ -15,10 +15,11 @@ from cases.flexure.curves import Curves
 from cases.flexure.reference import ModeShape
 from superelement.atomic import save_figure
 
-_STYLE = {"SE-C": dict(color="tab:blue", ls="--", marker="s", ms=3),
-          "SE-CW": dict(color="tab:green", ls="-", marker="o", ms=3),
-          "NLB": dict(color="tab:orange", ls=":", marker="^", ms=3),
-          "FE": dict(color="black", ls="-", lw=2.5, alpha=0.45)}
+#: Line style of each model in the figures of the page (also :mod:`cases.flexure.side_by_side`).
+STYLE = {"SE-C": dict(color="tab:blue", ls="--", marker="s", ms=3),
+         "SE-CW": dict(color="tab:green", ls="-", marker="o", ms=3),
+         "NLB": dict(color="tab:orange", ls=":", marker="^", ms=3),
+         "FE": dict(color="black", ls="-", lw=2.5, alpha=0.45)}
 
 
 def figure10(curves: list[Curves], path: Path) -> Path:
@@ -28,7 +29,7 @@ def figure10(curves: list[Curves], path: Path) -> Path:
                              (axes[1], (2, 3), "(b) third and fourth")):
         for c in curves:
             for k in modes:
-                ax.plot(np.degrees(c.phi), c.frequencies[:, k], **_STYLE.get(c.label, {}),
+                ax.plot(np.degrees(c.phi), c.frequencies[:, k], **STYLE.get(c.label, {}),
                         label=c.label if k == modes[0] else None)
         ax.set_yscale("log")
         ax.set_xlabel("deflection angle ϕ [°]")
@@ -49,7 +50,7 @@ def figure10_error(curves: list[Curves], reference: Curves, path: Path) -> Path:
             if c.label == reference.label:
                 continue
             err = 100.0 * (c.frequencies[:, k] / reference.frequencies[:, k] - 1.0)
-            ax.plot(np.degrees(reference.phi), err, **_STYLE.get(c.label, {}), label=c.label)
+            ax.plot(np.degrees(reference.phi), err, **STYLE.get(c.label, {}), label=c.label)
         ax.set_yscale("symlog", linthresh=2.0)
         ticks = [t for t in (-100, -50, -20, -10, -5, -2, 0, 2, 5, 10, 20, 50, 100, 200)]
         ax.set_yticks(ticks, [f"{t:g}" for t in ticks])
