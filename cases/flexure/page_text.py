@@ -19,9 +19,11 @@ equilibrium, with stress stiffening, for four models:
 - **NLB**: four SPACAR beams (Saint-Venant torsion, no warping);
 - **FE**: the full nonlinear solid model (our stand-in for the paper's FE-ANSYS model).
 
-Everything on this page is written by `python -m cases flexure` (`cases/flexure/run.py`).
-The tables and the numbers inside the text come from that run; the text around them was
-written for the committed run.
+Everything on this page is written by `python -m cases flexure` (`cases/flexure/run.py`),
+except the sections "All variants side by side" and "SE-CDH", which their own commands write
+from the stored studies (section "Reproduce") and the full run keeps as they are.
+The tables and the numbers inside the text come from those runs; the text around them was
+written for the committed runs.
 """
 
 DATA = """The paper's Fig. 9 values are not in its text. h, t and the material are

@@ -201,8 +201,26 @@ def write_outputs(docs: Path, flexure, resolution, curves, rows, shapes, seconds
         cut_lines = cs.section(cut_rows)
     text = page.render(flexure, resolution, curves, rows, shapes, seconds, variants, lines,
                        cut_lines)
-    write_text_atomic(docs / "flexure.md", text)
+    old = docs / "flexure.md"
+    write_text_atomic(old, kept_sections(old.read_text() if old.exists() else "", text))
     return [docs / "flexure.md", *out]
+
+
+def kept_sections(old: str, new: str) -> str:
+    """``new`` with the sections of ``old`` that their own commands write, and this run not.
+
+    The side-by-side section (:mod:`cases.flexure.side_by_side`) and the SE-CDH section
+    (:mod:`cases.flexure.higher_order_page`) are written by their commands from the stored
+    studies; a full run keeps them as they are instead of dropping them.
+    """
+    from cases.flexure import higher_order_page, side_by_side
+
+    for module in (side_by_side, higher_order_page):
+        begin, end = module.BEGIN, module.END
+        if begin in old and end in old and begin not in new:
+            inner = old[old.index(begin) + len(begin):old.index(end)].strip("\n")
+            new = module.splice(new, inner.splitlines())
+    return new
 
 
 def cli(argv: list[str] | None = None) -> int:

@@ -119,3 +119,22 @@ def test_figure_is_written(tmp_path):
     curves = {"FE": fe, "SE-CD": _variant("SE-CD"), sb.PAGE_FE: _variant(sb.PAGE_FE, 0.1)}
     path = sb.figure(curves, tmp_path / "side.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _without(page: str, begin: str, end: str) -> str:
+    return page[:page.index(begin)] + page[page.index(end) + len(end):]
+
+
+def test_the_full_run_keeps_the_sections_of_their_own_commands():
+    """`python -m cases flexure` renders the page without these two sections and keeps them."""
+    from pathlib import Path
+
+    from cases.flexure import higher_order_page as hp
+    from cases.flexure.run import kept_sections
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "cases" / "flexure.md").read_text()
+    assert sb.BEGIN in page and hp.BEGIN in page
+    rendered = _without(_without(page, sb.BEGIN, sb.END + "\n\n"), "\n\n" + hp.BEGIN, hp.END)
+    assert sb.BEGIN not in rendered and hp.BEGIN not in rendered
+    assert kept_sections(page, rendered) == page
+    assert kept_sections("", rendered) == rendered  # a first run has nothing to keep
