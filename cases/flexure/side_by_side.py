@@ -269,7 +269,11 @@ def _difference(c: Curves, ref: Curves, k: int) -> tuple[np.ndarray, np.ndarray]
 
 
 def figure(curves: dict[str, Curves], path: Path, reference: str = "FE") -> Path:
-    """Top: f1..f4 against each model's own ϕ and ϕ(M); bottom: the differences to FE [%]."""
+    """Left: f1..f4 and M against each model's own ϕ; right: the differences to FE [%].
+
+    One row per mode and a last row for the static curve ϕ(M), so each panel is readable
+    at the width of the page.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -278,35 +282,35 @@ def figure(curves: dict[str, Curves], path: Path, reference: str = "FE") -> Path
     from superelement.atomic import save_figure
 
     styles, ref = _styles(), curves[reference]
-    fig, axes = plt.subplots(2, N_MODES + 1, figsize=(20, 8), constrained_layout=True)
+    fig, axes = plt.subplots(N_MODES + 1, 2, figsize=(12, 17), sharex="col",
+                             constrained_layout=True)
     for label, c in curves.items():
         st = styles.get(label, {})
         for k in range(N_MODES):
-            axes[0, k].plot(np.degrees(c.phi), c.frequencies[:, k], **st, label=label)
-        axes[0, N_MODES].plot(c.moment, np.degrees(c.phi), **st, label=label)
-        if label == reference:
-            continue
-        for k in range(N_MODES + 1):
-            axes[1, k].plot(*_difference(c, ref, k), **st, label=label)
-    for k in range(N_MODES):
-        axes[0, k].set(title=f"mode {k + 1}", xlabel="deflection angle ϕ [°]",
-                       ylabel=f"f{k + 1} [Hz]")
-        axes[1, k].set(title=f"mode {k + 1}: difference to {reference}",
-                       xlabel=f"ϕ of {reference} [°]", ylabel=f"f / f_{reference} − 1 [%]")
-        axes[1, k].axhspan(-100 * F_TARGET, 100 * F_TARGET, color="tab:green", alpha=0.1)
+            axes[k, 0].plot(np.degrees(c.phi), c.frequencies[:, k], **st, label=label)
+        axes[N_MODES, 0].plot(np.degrees(c.phi), c.moment, **st, label=label)
+        if label != reference:
+            for k in range(N_MODES + 1):
+                axes[k, 1].plot(*_difference(c, ref, k), **st, label=label)
+    for k in range(N_MODES + 1):
+        name = f"mode {k + 1}" if k < N_MODES else "static curve ϕ(M)"
+        band = 100 * (F_TARGET if k < N_MODES else PHI_TARGET)
+        axes[k, 0].set(title=name, ylabel=f"f{k + 1} [Hz]" if k < N_MODES else "M [N m]")
+        axes[k, 1].set(title=f"{name}: difference to {reference} at the same M",
+                       ylabel=f"f{k + 1} / f{k + 1},{reference} − 1 [%]" if k < N_MODES
+                       else f"ϕ / ϕ_{reference} − 1 [%]")
+        axes[k, 1].axhspan(-band, band, color="tab:green", alpha=0.1)
         if k in (1, 3):  # the torsion modes: SE-C up to +160 %, NLB down to −56 %
-            axes[1, k].set_yscale("symlog", linthresh=10.0, linscale=2.0)
+            axes[k, 1].set_yscale("symlog", linthresh=10.0, linscale=2.0)
             ticks = (-50, -10, -5, -2, 0, 2, 5, 10, 20, 50, 100, 200)
-            axes[1, k].set_yticks(ticks, [f"{t:g}" for t in ticks])
-    axes[0, N_MODES].set(title="ϕ(M)", xlabel="M [N m]", ylabel="ϕ [°]")
-    axes[1, N_MODES].set(title=f"ϕ(M): difference to {reference}",
-                         xlabel=f"ϕ of {reference} [°]", ylabel=f"ϕ / ϕ_{reference} − 1 [%]")
-    axes[1, N_MODES].axhspan(-100 * PHI_TARGET, 100 * PHI_TARGET, color="tab:green", alpha=0.1)
+            axes[k, 1].set_yticks(ticks, [f"{t:g}" for t in ticks])
+    axes[N_MODES, 0].set_xlabel("deflection angle ϕ of the model [°]")
+    axes[N_MODES, 1].set_xlabel(f"deflection angle ϕ of {reference} [°]")
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside upper center", ncols=len(labels))
-    save_figure(fig, path, dpi=110)
+    fig.legend(handles, labels, loc="outside upper center", ncols=4)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 
@@ -333,8 +337,8 @@ SE-CDH study below, ν = {nu:g}, load path M = 0, ±{step:g}, …, ±{top:g} N m
 
 ![All variants against FE](flexure/side_by_side.png)
 
-Top: f1–f4 against each model's own ϕ, and ϕ(M). Bottom: the differences to FE at the same
-M (green: ±2 % for the frequencies, ±1 % for ϕ; modes 2 and 4 linear within ±10 %,
+Left: f1–f4 and M against each model's own ϕ. Right: the differences to FE at the same M
+(green: ±2 % for the frequencies, ±1 % for ϕ; modes 2 and 4 linear within ±10 %,
 logarithmic beyond). SE-C lies under SE-CW in modes 1 and 3 and in ϕ(M).
 
 - **Targets of issue 17 item 2** (modes 1–4 within 2 %, ϕ(M) within 1 %, over the whole
