@@ -18,6 +18,10 @@ the interior condensed implicitly as in Hollkamp and Gordon 2008):
 3. C and Q follow by least squares (:mod:`cases.flexure.higher_order_fit`); at e = 0 the
    measured Hessian is checked against the file's S, and on the exact path (points not
    used in the fit) the polynomial's reactions and Hessian against the solid's.
+
+The energy is written through the second-order elongation ε1* (:mod:`cases.flexure.
+elongation`), its A measured at a pure stretch ±δ of the section (:func:`measure_axial`,
+two more solves); ``axial=None`` in :func:`identify` gives the earlier unstructured fit.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import dataclasses
 
 import numpy as np
 
+from cases.flexure import elongation as el
 from cases.flexure import higher_order_fit as hf
 from cases.flexure.cut_constrained import CutFields
 from cases.flexure.held_quarter import HeldQuarter
@@ -35,8 +40,14 @@ from superelement.file import SuperelementData
 
 #: Method string of the file item.
 METHOD = ("enforced deformations on the nonlinear solid of the section (interior condensed "
-          "implicitly), least-squares fit of the condensed Hessian on the load plane of the "
-          "exactly condensed chain (cases.flexure.higher_order)")
+          "implicitly): energy in the second-order elongation eps1* = eps1 + e'Ae/2 (A from "
+          "a pure stretch), the remaining terms fitted by least squares to the condensed "
+          "Hessians and reactions on the load path of the exactly condensed chain "
+          "(cases.flexure.higher_order, cases.flexure.elongation)")
+#: Axial force of the pure stretch that measures A [N] (:func:`measure_axial`).
+AXIAL_FORCE = 300.0
+#: Directions of the remaining terms' fit (the path without its stretch is a line).
+STRETCH_DIRECTIONS = 1
 
 
 def face_fields(data: SuperelementData, side: str) -> tuple[CutFields, list[str]]:
@@ -128,6 +139,37 @@ def measure(sec: Section, e: np.ndarray, start: np.ndarray | None = None,
     h[:6, :6] -= np.einsum("i,ijk->jk", sigma[:6], co.hessian(y))
     hess = gi.T @ h @ gi
     return Measurement(e, c.energy, sigma, 0.5 * (hess + hess.T), c.interior)
+
+
+@dataclasses.dataclass(frozen=True)
+class AxialPair:
+    """The condensed Hessians of a section at the pure stretch e = ±δ u1 (ε1 = ±δ, rest 0)."""
+
+    delta: float
+    plus: np.ndarray
+    minus: np.ndarray
+
+    def save(self, path) -> None:
+        """Write the fields to an .npz file."""
+        np.savez(path, **dataclasses.asdict(self))
+
+    @classmethod
+    def load(cls, path) -> AxialPair:
+        """Read what :meth:`save` wrote."""
+        z = np.load(path)
+        return cls(float(z["delta"]), z["plus"], z["minus"])
+
+    def elongation(self, S: np.ndarray) -> np.ndarray:
+        """A of ε1* = ε1 + ½ eᵀAe (:func:`cases.flexure.elongation.elongation_matrix`)."""
+        return el.elongation_matrix(S, self.delta, self.plus, self.minus)
+
+
+def measure_axial(sec: Section, force: float = AXIAL_FORCE) -> AxialPair:
+    """Enforce ε1 = ±force/S₁₁ (all other coordinates 0) on the section's solid."""
+    delta = force / float(sec.S[0, 0])
+    unit = np.eye(len(sec.S))[0]
+    plus, minus = (measure(sec, sign * delta * unit).hessian for sign in (1.0, -1.0))
+    return AxialPair(delta, plus, minus)
 
 
 def path_coordinates(sec: Section, b_path: np.ndarray) -> np.ndarray:
@@ -295,12 +337,15 @@ def sample(sec: Section, fit_e: np.ndarray, check_e: np.ndarray, n_directions: i
 
 
 def identify(sec: Section, samples: Samples, n_directions: int = 2,
-             gradient_weight: float = GRADIENT_WEIGHT) -> Identification:
+             gradient_weight: float = GRADIENT_WEIGHT,
+             axial: AxialPair | None = None) -> Identification:
     """C and Q of one section from its samples (module docstring).
 
-    The plane is spanned by the principal directions of the samples; the fit is that of
-    :func:`~higher_order_fit.fit_derivatives` (Hessians and reactions), or with
-    ``gradient_weight`` = 0 of :func:`~higher_order_fit.fit_hessians` (Hessians only).
+    With ``axial``: the energy in the second-order elongation, its A from the pair, the
+    remaining terms by :func:`~cases.flexure.elongation.fit_stretch`.  Without (the earlier,
+    unstructured fit): the plane is spanned by the principal directions of the samples;
+    the fit is that of :func:`~higher_order_fit.fit_derivatives` (Hessians and reactions),
+    or with ``gradient_weight`` = 0 of :func:`~higher_order_fit.fit_hessians` (Hessians only).
     """
     S = sec.S
     D, _ = hf.directions(S, samples.e, n_directions)
@@ -309,12 +354,16 @@ def identify(sec: Section, samples: Samples, n_directions: int = 2,
     zero = int(np.argmin(np.abs(samples.e).sum(axis=1)))
     Li = np.linalg.inv(np.linalg.cholesky(S))
     quad = float(np.linalg.norm(Li @ (samples.hessian[zero] - S) @ Li.T, 2))
-    if gradient_weight > 0:
-        fit = hf.fit_derivatives(S, D, s, samples.hessian, samples.gradient, gradient_weight)
+    if axial is not None:
+        C, Q, _, residual = el.fit_stretch(S, axial.elongation(S), samples.e, samples.gradient,
+                                           samples.hessian, STRETCH_DIRECTIONS, gradient_weight)
     else:
-        fit = hf.fit_hessians(S, s, samples.hessian)
-    C, Q = hf.complete(S, D, fit)
+        fit = hf.fit_derivatives(S, D, s, samples.hessian, samples.gradient, gradient_weight) \
+            if gradient_weight > 0 else hf.fit_hessians(S, s, samples.hessian)
+        C, Q = hf.complete(S, D, fit)
+        residual = fit.residual
     errors = [_errors(S, C, Q, Measurement(e, 0.0, g, h, np.zeros(0))) for e, g, h in
               zip(samples.check_e, samples.check_gradient, samples.check_hessian, strict=True)]
-    return Identification(sec.indices, C, Q, np.abs(samples.e).max(axis=0), sv, fit.residual,
-                          quad, np.array(errors), len(samples.e) + len(samples.check_e))
+    solves = len(samples.e) + len(samples.check_e) + (2 if axial is not None else 0)
+    return Identification(sec.indices, C, Q, np.abs(samples.e).max(axis=0), sv, residual,
+                          quad, np.array(errors), solves)

@@ -184,3 +184,77 @@ def symmetrize(T: np.ndarray) -> np.ndarray:
     """The mean of T over all permutations of its indices (removes round-off asymmetry)."""
     perms = list(itertools.permutations(range(T.ndim)))
     return sum(np.transpose(T, p) for p in perms) / len(perms)
+
+
+def s_orthonormal_basis(S: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """[D, N]: D (S-orthonormal columns) completed by an S-orthonormal basis N of its complement."""
+    N = sla.null_space(D.T @ S)
+    N = N @ np.linalg.inv(np.linalg.cholesky(N.T @ S @ N)).T
+    return np.hstack([D, N])
+
+
+def plane_unknowns(k: int, n: int) -> list[tuple[int, ...]]:
+    """The entries of C and Q (index multisets in the basis [D, N]) that the plane sees.
+
+    C with at least one index below n (a direction of the plane), Q with at least two.
+    """
+    out = []
+    for order, need in ((3, 1), (4, 2)):
+        out += [m for m in itertools.combinations_with_replacement(range(k), order)
+                if sum(i < n for i in m) >= need]
+    return out
+
+
+def _plane_design(s: np.ndarray, k: int, unknowns) -> tuple[np.ndarray, np.ndarray]:
+    """Per unknown: its part of the Hessian (upper triangle) and of σ at the samples z = (s, 0).
+
+    H(z) − I = C(·, ·, z) + ½ Q(·, ·, z, z) and σ(z) − z = ½ C(·, z, z) + (1/6) Q(·, z, z, z),
+    summed over the distinct orderings of each unknown's indices.
+    """
+    n, ns = s.shape[1], len(s)
+    upper = {pq: i for i, pq in enumerate(itertools.combinations_with_replacement(range(k), 2))}
+    XH = np.zeros((ns, len(upper), len(unknowns)))
+    XG = np.zeros((ns, k, len(unknowns)))
+    for u, m in enumerate(unknowns):
+        fH, fG = (1.0, 0.5) if len(m) == 3 else (0.5, 1.0 / 6.0)
+        for perm in set(itertools.permutations(m)):
+            if perm[0] <= perm[1] and all(i < n for i in perm[2:]):
+                XH[:, upper[perm[:2]], u] += fH * np.prod(s[:, list(perm[2:])], axis=1)
+            if all(i < n for i in perm[1:]):
+                XG[:, perm[0], u] += fG * np.prod(s[:, list(perm[1:])], axis=1)
+    return XH, XG
+
+
+def fit_symmetric(S: np.ndarray, D: np.ndarray, s: np.ndarray, H: np.ndarray, G: np.ndarray,
+                  weight: float = 1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    """C and Q, fully symmetric from the start, by least squares on the Hessians and reactions.
+
+    In the S-orthonormal basis [D, N] (:func:`s_orthonormal_basis`) the unknowns are the
+    entries the plane sees (:func:`plane_unknowns`), each once; the equations are the
+    upper triangles of H − S and the reactions σ − S e at the samples e = D s, the
+    reactions weighted by ``weight`` / max|s|.  Unlike :func:`fit_derivatives` (one fit per
+    row, symmetrized afterwards) the fitted reactions are those of the returned C and Q.
+
+    Returns:
+        C, Q in e, and the largest Hessian residual relative to the largest |H − S|.
+    """
+    s = np.atleast_2d(np.asarray(s, float))
+    k = len(S)
+    B = s_orthonormal_basis(S, D)
+    Bi = np.linalg.inv(B)
+    unknowns = plane_unknowns(k, D.shape[1])
+    XH, XG = _plane_design(s, k, unknowns)
+    rows, cols = np.triu_indices(k)  # the order of combinations_with_replacement
+    yH = (np.einsum("ip,nij,jq->npq", B, np.asarray(H, float), B) - np.eye(k))[:, rows, cols]
+    yG = (np.asarray(G, float) - s @ D.T @ S) @ B
+    lam = weight / np.abs(s).max()
+    X = np.vstack([XH.reshape(-1, len(unknowns)), lam * XG.reshape(-1, len(unknowns))])
+    coef = np.linalg.lstsq(X, np.concatenate([yH.ravel(), lam * yG.ravel()]), rcond=None)[0]
+    cz, qz = np.zeros((k,) * 3), np.zeros((k,) * 4)
+    for value, m in zip(coef, unknowns, strict=True):
+        for perm in set(itertools.permutations(m)):
+            (cz if len(m) == 3 else qz)[perm] = value
+    C = np.einsum("pqr,pi,qj,rk->ijk", cz, Bi, Bi, Bi, optimize=True)
+    Q = np.einsum("pqrs,pi,qj,rk,sl->ijkl", qz, Bi, Bi, Bi, Bi, optimize=True)
+    residual = np.abs(XH.reshape(-1, len(unknowns)) @ coef - yH.ravel()).max()
+    return symmetrize(C), symmetrize(Q), float(residual / max(np.abs(yH).max(), 1e-300))

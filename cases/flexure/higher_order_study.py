@@ -90,12 +90,27 @@ def exact_paths(flexure: Flexure, cells, sections: cm.Sections, work: Path, load
 
 def identify_sections(flexure: Flexure, cells, sections: cm.Sections,
                       paths: dict[float, tuple[list[np.ndarray], np.ndarray]], work: Path,
-                      reuse: bool, progress=None) -> list[ho.Identification]:
-    """The identification of every section (its samples stored per section as .npz)."""
+                      reuse: bool, progress=None, structured: bool = True
+                      ) -> list[ho.Identification]:
+    """The identification of every section (its samples stored per section as .npz).
+
+    ``structured``: the energy in the second-order elongation (the pure-stretch pair
+    stored as ``axial_k.npz``); False: the earlier unstructured fit of the same samples.
+    """
     out = []
     for k in range(len(sections.datas)):
         sec, samples = section_samples(flexure, cells, sections, paths, work, k, reuse, progress)
-        out.append(ho.identify(sec, samples, N_DIRECTIONS))
+        axial = None
+        if structured:
+            store = _folder(work, flexure, cells) / f"axial_{k + 1}.npz"
+            if reuse and store.exists():
+                axial = ho.AxialPair.load(store)
+            else:
+                _say(progress, f"higher order: section {k + 1}, pure stretch ...")
+                axial = ho.measure_axial(sec)
+                store.parent.mkdir(parents=True, exist_ok=True)
+                axial.save(store)
+        out.append(ho.identify(sec, samples, N_DIRECTIONS, axial=axial))
     return out
 
 
@@ -141,10 +156,16 @@ def with_terms(sections: cm.Sections, ids: list[ho.Identification]) -> cm.Sectio
 
 @dataclasses.dataclass(frozen=True)
 class Study:
-    """The rows (FE, FE|SE-CD, SE-CD, SE-CDH) and the identifications, per the run's data."""
+    """The rows (FE, FE|SE-CD, SE-CD, SE-CDH, SE-CDH0) and the identifications.
+
+    ``SE-CDH`` is the chain with the energy in the second-order elongation
+    (``identifications``), ``SE-CDH0`` the same samples fitted without that structure
+    (``unstructured``, the earlier fit, for comparison).
+    """
 
     rows: dict[str, Row]
     identifications: list[ho.Identification]
+    unstructured: list[ho.Identification]
     flexure: Flexure
     cells: tuple[int, int, int]
     loads: LoadPath
@@ -183,12 +204,14 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
     sections = cm.reduce_quarters(flexure, resolution, sub, setup(flexure), reuse, progress)
     paths = exact_paths(flexure, cells, sections, work, loads, reuse, progress)
     ids = identify_sections(flexure, cells, sections, paths, work, reuse, progress)
+    old = identify_sections(flexure, cells, sections, paths, work, reuse, progress, False)
     rows = fe_rows(flexure, cells, sections, work, loads, reuse, progress)
     full = next(v for v in cm.variants(cm.Setup()) if v.label == "SE-CD")
-    for label, secs in (("SE-CD", sections), ("SE-CDH", with_terms(sections, ids))):
+    for label, secs in (("SE-CD", sections), ("SE-CDH", with_terms(sections, ids)),
+                        ("SE-CDH0", with_terms(sections, old))):
         c = chain_curves(secs, full, loads, flexure)
         rows[label] = Row(label, c.moment, c.phi, c.frequencies[:, :4])
-    return Study(rows, ids, flexure, cells, loads)
+    return Study(rows, ids, old, flexure, cells, loads)
 
 
 #: Newton of the chain sweeps: the quartic energy's stiff axial–bending coupling leaves a
