@@ -211,7 +211,8 @@ class Identification:
         path_errors: per exact-path point (not used in the fit), ‖L⁻¹(H_model − H)L⁻ᵀ‖₂ and
             the same for the linear model (H = S), the dual-norm error of σ, polynomial and
             linear, and the condensed twist stiffness of the solid and of the polynomial
-            relative to S's: (n_path, 6), columns :data:`ERROR_COLUMNS`.
+            relative to S's, and the axial reaction σ₁ [N] of the solid and of the polynomial:
+            (n_path, 8), columns :data:`ERROR_COLUMNS`.
         solves: enforced-deformation solves.
     """
 
@@ -249,7 +250,7 @@ class Identification:
 GRADIENT_WEIGHT = 100.0
 #: Columns of :attr:`Identification.path_errors`.
 ERROR_COLUMNS = ("H poly", "H linear", "sigma poly", "sigma linear", "twist solid / S",
-                 "twist poly / S")
+                 "twist poly / S", "sigma1 solid", "sigma1 poly")
 #: Index of the torsion deformation ε2 in e.
 TORSION = 1
 
@@ -264,7 +265,7 @@ def _errors(S, C, Q, m: Measurement) -> np.ndarray:
     """Hessian and σ errors of the polynomial and of the linear model at a measurement.
 
     Also the condensed twist stiffness (ε2, every other coordinate free) of the solid and of
-    the polynomial, relative to that of S (:data:`ERROR_COLUMNS`).
+    the polynomial, relative to that of S, and both axial reactions σ₁ (:data:`ERROR_COLUMNS`).
     """
     Li = np.linalg.inv(np.linalg.cholesky(S))
     hp = hf.hessian(S, C, Q, m.e)
@@ -274,7 +275,8 @@ def _errors(S, C, Q, m: Measurement) -> np.ndarray:
              for g in (hf.gradient(S, C, Q, m.e), S @ m.e)]
     k0 = condensed(S, TORSION)
     twist = [condensed(m.hessian, TORSION) / k0, condensed(hp, TORSION) / k0]
-    return np.array(h_err + s_err + twist)
+    axial = [m.gradient[0], hf.gradient(S, C, Q, m.e)[0]]
+    return np.array(h_err + s_err + twist + axial)
 
 
 @dataclasses.dataclass(frozen=True)

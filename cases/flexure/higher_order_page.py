@@ -24,7 +24,8 @@ BEGIN, END = "<!-- higher-order:begin -->", "<!-- higher-order:end -->"
 #: Rows of the comparison, in order: (label, what it is).
 ROWS = (("FE|SE-CD", "FE, cuts held to SE-CD's coordinates (the exact energy on them)"),
         ("SE-CD", "SE-CD, quadratic energy"),
-        ("SE-CDH", "SE-CDH, cubic + quartic energy"))
+        ("SE-CDH0", "SE-CDH0, cubic + quartic energy, unstructured fit (earlier)"),
+        ("SE-CDH", "SE-CDH, energy in the second-order elongation ε1*"))
 #: Targets of issue 17 item 2: modes 1-4 within 2 %, ϕ(M) within 1 %.
 F_TARGET, PHI_TARGET = 0.02, 0.01
 
@@ -54,7 +55,7 @@ def comparison(study: hs.Study) -> tuple[list[str], dict[str, tuple[np.ndarray, 
 def fit_table(study: hs.Study) -> list[str]:
     """One line per section: coordinates, solves, checks of the identification."""
     out = []
-    for k, i in enumerate(study.identifications, 1):
+    for k, (i, i0) in enumerate(zip(study.identifications, study.unstructured, strict=True), 1):
         e = i.path_errors
         n = len(e) // 2
         small, large = (e[[0, n]], e[[n - 1, 2 * n - 1]])  # |M| = 0.05 and 0.35 N m
@@ -63,7 +64,9 @@ def fit_table(study: hs.Study) -> list[str]:
             f"{100 * i.fit_residual:.1f} % | {e[:, 0].max():.2f} / {e[:, 1].max():.1f} | "
             f"{100 * e[:, 2].max():.0f} % / {100 * e[:, 3].max():.0f} % | "
             f"{_p(small[:, 4].max() - 1, 0)} / {_p(small[:, 5].max() - 1, 0)} | "
-            f"{_p(large[:, 4].max() - 1, 0)} / {_p(large[:, 5].max() - 1, 0)} |")
+            f"{_p(large[:, 4].max() - 1, 0)} / {_p(large[:, 5].max() - 1, 0)} | "
+            f"{np.abs(e[:, 6]).max():.2f} / {np.abs(e[:, 7]).max():.1f} / "
+            f"{np.abs(i0.path_errors[:, 7]).max():.0f} |")
     return out
 
 
@@ -75,45 +78,98 @@ def _verdict(worst) -> str:
             f"1 % (worst {100 * abs(phi):.1f} %)")
 
 
+def diagnoses(study: hs.Study) -> dict[str, dict[str, np.ndarray]]:
+    """:func:`~cases.flexure.higher_order_diagnosis.diagnose` of SE-CDH0 and SE-CDH."""
+    from cases.flexure.higher_order_diagnosis import diagnose
+
+    parts = [p for p, _ in study.experiments]
+    samples = [s for _, s in study.experiments]
+    return {label: diagnose(study.sections, parts, samples, ids, study.rows["FE"],
+                            study.flexure)
+            for label, ids in (("SE-CDH0", study.unstructured),
+                               ("SE-CDH", study.identifications))}
+
+
+def diagnosis_table(studies, found) -> list[str]:
+    """Lines of the diagnosis table: per ν and fit, the worst of modes 1, 3 and of mode 2."""
+    from cases.flexure.higher_order_diagnosis import VARIANTS
+
+    out = []
+    for st in studies:
+        for label, d in found[st.flexure.poisson].items():
+            cells = [f"{100 * np.abs(d[v][:, [0, 2]]).max():.1f} / "
+                     f"{100 * np.abs(d[v][:, 1]).max():.1f} %" for v in VARIANTS]
+            out.append(f"| {st.flexure.poisson:g} | {label} | "
+                       f"{100 * d['eps1 offset'].max():.2g} % | {d['sigma1'].max():.1e} | "
+                       + " | ".join(cells) + " |")
+    return out
+
+
+def _numbers(studies, worsts, verdicts, found) -> dict:
+    """The numbers of the text (ν = 0.3 first; ν = 0 if run)."""
+    from cases.flexure.higher_order_text import NU0, NU0_MISSING
+
+    base = studies[0]
+    ids = base.identifications
+    d0 = found[base.flexure.poisson]
+    nums = {"weight": ho.GRADIENT_WEIGHT, "force": ho.AXIAL_FORCE,
+            "verdict": verdicts[base.flexure.poisson],
+            "cells": "×".join(map(str, base.cells)), "step": base.loads.step,
+            "top": base.loads.max_moment, "path_step": hs.PATH_STEP,
+            "k_inner": len(ids[1].indices), "k_outer": len(ids[0].indices),
+            "solves": sum(i.solves for i in ids),
+            "sv": f"{ids[1].singular_values[2]:.3f}" if len(ids[1].singular_values) > 2
+            else "n/a",
+            "s1_old": f"{np.abs(base.unstructured[1].path_errors[:, 7]).max():.0f} N",
+            "s1_new": f"{np.abs(ids[1].path_errors[:, 7]).max():.1f} N",
+            "off_old": f"{100 * d0['SE-CDH0']['eps1 offset'].max():.0f} %",
+            "off_new": f"{100 * d0['SE-CDH']['eps1 offset'].max():.2f} %"}
+    w = worsts[base.flexure.poisson]
+    for label, key in (("FE|SE-CD", "bound"), ("SE-CD", "lin"), ("SE-CDH0", "old"),
+                       ("SE-CDH", "high")):
+        rel, phi = w[label]
+        nums[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
+        nums[f"{key}_13"] = f"{100 * np.abs(rel[[0, 2]]).max():.1f} %"
+        nums[f"{key}_24"] = f"{100 * np.abs(rel[[1, 3]]).max():.1f} %"
+        nums[f"{key}_phi"] = _p(phi)
+    nums.update(_inner(base, "high"))
+    nums.update(_twist(ids))
+    nums["nu0"] = NU0_MISSING
+    if 0.0 in worsts:
+        st0 = next(st for st in studies if st.flexure.poisson == 0.0)
+        nu0 = {"verdict0": verdicts[0.0], **_inner(st0, "high0")}
+        for label, key in (("FE|SE-CD", "bound0"), ("SE-CD", "lin0"), ("SE-CDH0", "old0")):
+            rel, phi = worsts[0.0][label]
+            nu0[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
+            nu0[f"{key}_phi"] = _p(phi)
+        nums["nu0"] = NU0.format_map(nu0)
+    return nums
+
+
+def _inner(study: hs.Study, key: str) -> dict[str, str]:
+    """SE-CDH's worst difference in modes 1–4 inside the sampled range (|M| < max)."""
+    fe, r = study.rows["FE"], study.rows["SE-CDH"]
+    rel = r.frequencies / fe.frequencies - 1
+    inside = np.abs(fe.moment) < study.loads.max_moment - 1e-9
+    return {f"{key}_in": f"{100 * np.abs(rel[inside]).max():.1f} %",
+            f"{key}_end": f"{100 * np.abs(rel[~inside]).max():.1f} %"}
+
+
 def section(studies: list[hs.Study]) -> list[str]:
     """The page section (Markdown lines) from the studies (ν = 0.3 first)."""
-    from cases.flexure.higher_order_text import FIT_HEADER, NU0, NU0_MISSING, TEXT
+    from cases.flexure.higher_order_text import DIAG_HEADER, FIT_HEADER, TEXT
 
-    table, verdicts, worsts = [], {}, {}
+    table, verdicts, worsts, found = [], {}, {}, {}
     for st in studies:
         lines, worst = comparison(st)
         table += lines
         verdicts[st.flexure.poisson] = _verdict(worst)
         worsts[st.flexure.poisson] = worst
-    base = studies[0]
-    ids = base.identifications
-    nums = {"rows": "\n".join(table), "fits": "\n".join(fit_table(base)),
-            "fit_header": FIT_HEADER, "weight": ho.GRADIENT_WEIGHT,
-            "verdict": verdicts[base.flexure.poisson],
-            "cells": "×".join(map(str, base.cells)), "step": base.loads.step,
-            "top": base.loads.max_moment, "path_step": hs.PATH_STEP,
-            "k_inner": len(ids[1].indices), "k_outer": len(ids[0].indices),
-            "solves": sum(i.solves for i in ids), "sv": f"{ids[1].singular_values[2]:.3f}"
-            if len(ids[1].singular_values) > 2 else "n/a"}
-    w = worsts[base.flexure.poisson]
-    for label, key in (("FE|SE-CD", "bound"), ("SE-CD", "lin"), ("SE-CDH", "high")):
-        rel, phi = w[label]
-        nums[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
-        nums[f"{key}_2"] = _p(rel[1])
-        nums[f"{key}_1"] = _p(rel[0])
-        nums[f"{key}_phi"] = _p(phi)
-    nums.update(_twist(ids))
-    nums["nu0"] = NU0_MISSING
-    if 0.0 in worsts:
-        w0 = worsts[0.0]
-        nu0 = {"verdict0": verdicts[0.0]}
-        for label, key in (("FE|SE-CD", "bound0"), ("SE-CD", "lin0")):
-            rel, phi = w0[label]
-            nu0[f"{key}_f"] = f"{100 * np.abs(rel).max():.1f} %"
-            nu0[f"{key}_phi"] = _p(phi)
-        nums["nu0"] = NU0.format_map(nu0)
-    high = base.rows["SE-CDH"].frequencies / base.rows["FE"].frequencies - 1
-    nums["mid13"] = f"{100 * np.abs(high[1:-1][:, [0, 2]]).max():.1f} %"
+        found[st.flexure.poisson] = diagnoses(st)
+    nums = _numbers(studies, worsts, verdicts, found)
+    nums.update({"rows": "\n".join(table), "fits": "\n".join(fit_table(studies[0])),
+                 "fit_header": FIT_HEADER, "diag_header": DIAG_HEADER,
+                 "diag": "\n".join(diagnosis_table(studies, found))})
     return TEXT.format_map(nums).splitlines()
 
 
@@ -132,6 +188,7 @@ def _twist(ids: list[ho.Identification]) -> dict[str, str]:
 #: Curves of the figure: row label -> line style.
 _STYLE = {"FE|SE-CD": dict(color="tab:gray", ls=":", marker="."),
           "SE-CD": dict(color="tab:blue", ls="--", marker="."),
+          "SE-CDH0": dict(color="tab:orange", ls="-.", marker="x", ms=3),
           "SE-CDH": dict(color="tab:red", ls="-", marker="o", ms=3)}
 
 

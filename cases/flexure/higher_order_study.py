@@ -169,6 +169,8 @@ class Study:
     flexure: Flexure
     cells: tuple[int, int, int]
     loads: LoadPath
+    sections: cm.Sections | None = None
+    experiments: tuple[tuple[ho.Section, ho.Samples], ...] = ()
 
 
 def fe_rows(flexure: Flexure, cells, sections: cm.Sections, work: Path, loads: LoadPath,
@@ -211,7 +213,9 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
                         ("SE-CDH0", with_terms(sections, old))):
         c = chain_curves(secs, full, loads, flexure)
         rows[label] = Row(label, c.moment, c.phi, c.frequencies[:, :4])
-    return Study(rows, ids, old, flexure, cells, loads)
+    experiments = tuple(section_samples(flexure, cells, sections, paths, work, k)
+                        for k in range(len(sections.datas)))
+    return Study(rows, ids, old, flexure, cells, loads, sections, experiments)
 
 
 #: Newton of the chain sweeps: the quartic energy's stiff axial–bending coupling leaves a

@@ -132,3 +132,21 @@ def test_dynamics_reproduces_the_solid_reaction_at_a_check_point(coarse):
     err_high = np.linalg.norm(r_high[free] - r_solid[free])
     err_lin = np.linalg.norm(r_lin[free] - r_solid[free])
     assert err_high < 0.2 * err_lin
+
+
+def test_stretch_energy_holds_the_axial_reaction_on_the_path(coarse):
+    """SE-CDH's σ₁ on the path (check points, not fitted) against the solid's ≈ 0.
+
+    The scale is the axial force S₁₁ |ε1| that the quadratic energy gives there; the
+    energy in the second-order elongation must hold σ₁ to 1e-3 of it and much better than
+    the unstructured fit of the same samples.
+    """
+    sections, paths, ids, work = coarse
+    old = hs.identify_sections(FLEX, CELLS, sections, paths, work, True, structured=False)
+    for k, (i, i0) in enumerate(zip(ids, old, strict=True)):
+        _, samples = hs.section_samples(FLEX, CELLS, sections, paths, work, k)  # stored
+        scale = sections.datas[k].S[0, 0] * np.abs(samples.check_e[:, 0])
+        miss = np.abs(i.path_errors[:, 7] - i.path_errors[:, 6])
+        miss0 = np.abs(i0.path_errors[:, 7] - i0.path_errors[:, 6])
+        assert np.all(miss < 1e-3 * scale)
+        assert miss.max() < 0.1 * miss0.max()
