@@ -9,8 +9,11 @@ The study of issue 17 item 2 on the mesh of the cut study (16 × 2 × 16, quarte
    each section's coordinates e along the exactly condensed chain's path;
 3. each section's C and Q are identified on that path
    (:func:`cases.flexure.higher_order.identify`: fitted at every second path point, checked
-   at the others) and written into its file (the ``/higher_order`` item, schema 1.1);
-4. the chain of the four files (SE-CDH) and the same chain without the item (SE-CD) are
+   at the others; the energy in the second-order elongation with A from a pure stretch of
+   the section, and for comparison the earlier unstructured fit) and written into its file
+   (the ``/higher_order`` item, schema 1.1);
+4. the chain of the four files (SE-CDH; SE-CDH0 with the unstructured fit) and the same
+   chain without the item (SE-CD) are
    swept in `dynamics` and compared with the free FE model and with the exact bound on
    the same coordinates (rows ``FE`` and ``FE|SE-CD`` of :mod:`cases.flexure.cut_study`).
 
