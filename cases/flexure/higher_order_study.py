@@ -46,6 +46,9 @@ LOADS = LoadPath(0.4, 0.1)
 PATH_STEP = 0.05
 #: The step-1 patterns of SE-CD at ν = 0 (:func:`setup`).
 NU0_PATTERNS = ("torsion", "bending_y", "bending_z")
+#: The rows of a run (FE, FE|SE-CD, SE-CD, SE-CDH, SE-CDH0: ϕ and f1..f4 along M), written
+#: by :func:`run` into the study's folder (``higher_order_<cells>_nu<ν>``) as a record.
+CHAINS = "chains.json"
 #: Principal directions of the path kept as the load plane of each section.
 N_DIRECTIONS = 2
 
@@ -216,6 +219,8 @@ def run(flexure: Flexure, work: Path, reuse: bool = True,
                         ("SE-CDH0", with_terms(sections, old))):
         c = chain_curves(secs, full, loads, flexure)
         rows[label] = Row(label, c.moment, c.phi, c.frequencies[:, :4])
+    write_text_atomic(_folder(work, flexure, cells) / CHAINS,
+                      json.dumps([r.to_json() for r in rows.values()]))
     experiments = tuple(section_samples(flexure, cells, sections, paths, work, k)
                         for k in range(len(sections.datas)))
     return Study(rows, ids, old, flexure, cells, loads, sections, experiments)
