@@ -59,7 +59,8 @@ samples, kept for comparison. How they are identified (`cases/flexure/higher_ord
   section's geometric stiffness per unit axial force, measured, not fitted: at e = ±δ u1
   the Hessian is S + δ (S₁₁ A + a s1ᵀ + s1 aᵀ) + O(δ²) (a = A u1, s1 = S u1). Measured,
   section 2: A₁₁ = 1/l0 to 4 digits at ν = 0 (the Green strain of the axis; 1.037/l0 at
-  ν = 0.3), twist 163 m⁻¹, in-plane bending 14.0 / 2.7 m⁻¹ (ε5², ε5 ε6). The samples go over
+  ν = 0.3), twist 163 / 159 m⁻¹ (ν = 0 / 0.3), in-plane bending 14.0–14.1 and 2.7–2.8 m⁻¹
+  (ε5², ε5 ε6). The samples go over
   to ẽ exactly (σ̃ = J⁻ᵀσ, H̃ = J⁻ᵀ(H − σ₁A)J⁻¹, J = I + u1 (Ae)ᵀ); without its stretch the
   path is a line in the other coordinates (second singular value 0 at ν = 0, 0.006 at
   ν = 0.3), and C̃, Q̃ on those coordinates follow by least squares from the Hessians and
@@ -138,8 +139,13 @@ NU0 = """\
   dependent at ν = 0: `higher_order_study.NU0_PATTERNS`): SE-CDH has {verdict0}, within
   {high0_in} inside the sampled range and {high0_end} at its ends, ±0.4 N m (mode 2, the
   twist: at the ±0.4 N m samples the polynomial's twist stiffness is −13 % off the solid's
-  in the end sections and −1.3 % in the inner ones, measured once; a fit error at the last
-  sample, not the axial force, whose error on the path stays below 2 N). SE-CDH0 has
+  in the end sections and −1.3 % in the inner ones, measured once. Not the axial force,
+  whose error on the path stays below 2 N: the twist is condensed against the couplings of
+  ε3, ε4 with the cut's torsion and bending fields, and these saturate along the path in
+  the solid (one of them, scaled by the diagonal of S, end section: −0.17, −0.32, −0.44,
+  −0.52 at |M| = 0.1 … 0.4 N m) where a quartic energy's Hessian is linear + quadratic in
+  M (fit: −0.14, −0.28, −0.42, −0.56); the condensed twist, a difference of terms 3.6 times
+  larger, turns the 8 % miss at the last point into 13 %). SE-CDH0 has
   {old0_f} and {old0_phi}, the quadratic chain on the same coordinates {lin0_f} in modes
   1–4 and {lin0_phi} in ϕ(M), the exact energy on them {bound0_f} and {bound0_phi}. So
   "no worse than today" is met inside the range and not at its ends. The ν = 0 gap of
