@@ -118,6 +118,36 @@ def _quat_vec(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[:, :1] * y + b[:, :1] * x + _cross(x, y)
 
 
+def normalization_rate_removed(asm, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The velocities with the Euler-parameter rates of every node made tangent, λ·λ̇ = 0.
+
+    λ·λ̇ = 0 is the hidden (velocity-level) constraint of the normalization
+    c = ½(λ·λ − 1) imposed on the positions.  The index-3 scheme keeps c = 0 at every
+    step but not its derivative: the radial rate λ·λ̇ is the error of the velocity
+    recursion along λ, and with ρ∞ = 1 the scheme does not damp it.  It is invisible to
+    the mass matrix (the kinetic energy depends on λ̇ through ω = 2Λ(λ)λ̇ only, Eq. 24,
+    and Λ(λ)λ = 0, so M λ = 0 in a node's rotation block) but not to ∂T/∂q: through
+    ∂ω/∂λ = −2Λ(λ̇) a radial rate s λ adds the spurious force −2 s Λ(λ)ᵀ J ω, a torque
+    proportional to the spin.  On the free demo superelement released with a spin it
+    grew from 6e-5 to 2e-2 in 0.05 s (ρ∞ = 1) and the step size collapsed chasing it
+    (docs/dynamics.md §1.7).  Removing it, λ̇ ← λ̇ − λ (λ·λ̇)/(λ·λ), changes neither
+    ω, nor M q̇, nor the energy: only the redundant rate the recursion made up.
+
+    Args:
+        asm: the assembly (its normalized nodes, ``norm_rot``).
+        q: coordinates (full size).
+        v: velocities (full size), not modified.
+    """
+    rot = asm.norm_rot
+    if not len(rot):
+        return v
+    lam, rate = q[rot], v[rot]
+    out = v.copy()
+    out[rot] = rate - lam * (np.einsum("ij,ij->i", lam, rate)
+                             / np.einsum("ij,ij->i", lam, lam))[:, None]
+    return out
+
+
 def natural_sizes(asm, q0: np.ndarray) -> np.ndarray:
     """The natural size of every coordinate, the unit of the default absolute tolerance.
 

@@ -63,6 +63,7 @@ from dynamics.analyses.genalpha import (
     StepState,
     natural_sizes,
     newton_error,
+    normalization_rate_removed,
 )
 from dynamics.analyses.initial_state import (  # noqa: F401  (re-exported)
     consistent_acceleration,
@@ -414,6 +415,10 @@ class _Integrator:
     def _accepted(self, st, h, q, mu, F, q_base, v_base, p_base) -> StepState:
         """The new state: q̇ by the recursion, p = M(q) q̇, ṗ = F of the last iterate, π.
 
+        The Euler-parameter rates are made tangent, λ·λ̇ = 0
+        (:func:`~dynamics.analyses.genalpha.normalization_rate_removed`: the hidden
+        constraint of the normalization, which ρ∞ = 1 would let drift).
+
         p is taken from the model at the new state rather than from its own recursion,
         p_rec = p_base + hγ π, so that p and M q̇ never part (a part would come back as a
         force ~1/h in the next step).  They differ by the Newton error only; its part
@@ -436,6 +441,7 @@ class _Integrator:
             mass = xi @ self._parts[0] @ xi.T
             c = np.linalg.solve(mass, xi @ (p_base + h * gamma * pi - mom))
             v[f] += xi.T @ c
+        v = normalization_rate_removed(self.asm, q, v)
         if self._projection.active:
             v = self._projection(self.asm, q, v, st.t + h)
         mom = self.asm.momentum(q, v)[f]

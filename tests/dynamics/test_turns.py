@@ -85,10 +85,11 @@ def test_wound_torsion_spring_swings_through_five_turns():
     v0 = np.zeros(asm.n_q)
     v0[10:14] = 0.5 * lambda_matrix(asm.q0[10:14]).T @ np.array([0, 0, amplitude * wn])
     r = solve_transient(asm, np.pi / wn, v0=v0,
-                        settings=TransientSettings(h0=1e-3, rtol=1e-4, atol=1e-6))
+                        settings=TransientSettings(h0=1e-3, rtol=1e-5, atol=1e-7))
     assert r.success, r.message
     theta = r.angles[:, 0]
-    assert theta.max() == pytest.approx(amplitude, rel=5e-3)       # measured 2.6e-3
+    assert theta.max() == pytest.approx(amplitude, rel=5e-3)       # measured 8.6e-4
+    # measured 3.3e-3 (rtol 1e-4: 1.5e-2, 1e-6: 6.8e-4: the phase error of ρ∞ = 0.8)
     assert np.abs(theta - amplitude * np.sin(wn * r.t)).max() < 1e-2 * amplitude
     energy = np.array([mechanical_energy(asm.on_branch(a), q, v)
                        for q, v, a in zip(r.q, r.v, r.angles, strict=True)])
