@@ -219,11 +219,10 @@ def test_default_settings_keep_the_invariants_of_a_free_bar_over_one_second(kind
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="ρ∞ = 1 at the defaults: the step size collapses after ≈ 0.05 s "
-                          "on the released demo superelement (docs/dynamics.md §1.7), "
-                          "not diagnosed", strict=False)
 @pytest.mark.parametrize("kind", ["superelement", "beams"])
 def test_default_settings_with_rho_one_over_one_second(kind):
+    """ρ∞ = 1 over 1 s (its step size collapsed after ≈ 0.05 s on the released demo
+    superelement until the Euler-parameter rates were made tangent after every step)."""
     _check_defaults(kind, 1.0, rhos=(1.0,))
 
 
