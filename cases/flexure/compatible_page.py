@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cases.common import splice_section
 from cases.flexure import compatible as cm
 from cases.flexure.curves import Curves, multibody_curves
 from cases.flexure.parameters import COARSE, FULL, Flexure, Resolution
@@ -201,13 +202,7 @@ def figure(curves: dict[str, Curves], result: Result, path: Path) -> Path:
 
 def splice(page: str, lines: list[str]) -> str:
     """The page with its compatible-modes section replaced (or put before Fig. 11)."""
-    block = "\n".join([BEGIN, *lines, END])
-    if BEGIN in page and END in page:
-        a, b = page.index(BEGIN), page.index(END) + len(END)
-        return page[:a] + block + page[b:]
-    anchor = "## Fig. 11"
-    i = page.index(anchor) if anchor in page else len(page)
-    return page[:i] + block + "\n\n" + page[i:]
+    return splice_section(page, BEGIN, END, lines, before="## Fig. 11")
 
 
 def check_stored_fe(result: Result, fe: Curves, rtol: float = 1e-4) -> None:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cases.common import splice_section
 from cases.flexure import compatible as cm
 from cases.flexure.curves import Curves, multibody_curves
 from cases.flexure.cut_constrained import CutConstrained, CutFields, sweep
@@ -285,12 +286,7 @@ def section(study: Study) -> list[str]:
 
 def splice(page: str, lines: list[str]) -> str:
     """The page with this section replaced, or put before "## Fig. 11"."""
-    block = "\n".join([BEGIN, *lines, END])
-    if BEGIN in page and END in page:
-        return page[:page.index(BEGIN)] + block + page[page.index(END) + len(END):]
-    anchor = "## Fig. 11"
-    i = page.index(anchor) if anchor in page else len(page)
-    return page[:i] + block + "\n\n" + page[i:]
+    return splice_section(page, BEGIN, END, lines, before="## Fig. 11")
 
 
 def study_arguments(prog: str, description: str | None):

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cases.common import splice_section
 from cases.flexure import higher_order as ho
 from cases.flexure import higher_order_study as hs
 from cases.flexure.cut_study import _worst, study_arguments
@@ -224,12 +225,7 @@ def figure(study: hs.Study, path: Path) -> Path:
 
 def splice(page: str, lines: list[str]) -> str:
     """The page with this section replaced, or put after the cut-study section."""
-    block = "\n".join([BEGIN, *lines, END])
-    if BEGIN in page and END in page:
-        return page[:page.index(BEGIN)] + block + page[page.index(END) + len(END):]
-    anchor = "<!-- cut-study:end -->"
-    i = page.index(anchor) + len(anchor) if anchor in page else len(page)
-    return page[:i] + "\n\n" + block + page[i:]
+    return splice_section(page, BEGIN, END, lines, after="<!-- cut-study:end -->")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cases.common import splice_section
 from cases.flexure.curves import Curves
 from cases.flexure.parameters import Flexure
 
@@ -397,12 +398,7 @@ def section(found: Collected, seconds: float, flexure: Flexure | None = None) ->
 
 def splice(page: str, lines: list[str]) -> str:
     """The page with this section replaced, or put before the discussion of Fig. 10."""
-    block = "\n".join([BEGIN, *lines, END])
-    if BEGIN in page and END in page:
-        return page[:page.index(BEGIN)] + block + page[page.index(END) + len(END):]
-    anchor = "## Discussion: ours against the paper"
-    i = page.index(anchor) if anchor in page else len(page)
-    return page[:i] + block + "\n\n" + page[i:]
+    return splice_section(page, BEGIN, END, lines, before="## Discussion: ours against the paper")
 
 
 def main(argv: list[str] | None = None) -> int:
