@@ -21,6 +21,7 @@ import numpy as np
 
 from meshes import dolfinx_io
 from reduce.cad_input import cad_materials, cad_options  # noqa: F401  (re-exported)
+from reduce.rank0 import on_rank0
 from reduce.spec import Spec
 from superelement.errors import MeshError, SuperelementError
 
@@ -87,24 +88,21 @@ def generate_mesh(script: str, parameters: dict, path: Path,
     """Run ``meshes.<script>.build(path, **parameters)`` on rank 0 and return ``path``."""
     import importlib
 
-    error = None
-    if comm.rank == 0:
+    def run():
         try:
-            module = importlib.import_module(f"meshes.{script}")
-            build = module.build
+            build = importlib.import_module(f"meshes.{script}").build
         except (ImportError, AttributeError):
-            error = f"mesh.script {script!r}: no module meshes.{script} with a build() function"
-        else:
-            try:
-                Path(path).parent.mkdir(parents=True, exist_ok=True)
-                build(path, **parameters)
-            except TypeError as exc:
-                error = f"mesh.script {script!r}: bad mesh.parameters ({exc})"
-            except (SuperelementError, ValueError) as exc:
-                error = f"mesh.script {script!r}: {exc}"
-    error = comm.bcast(error, root=0)
-    if error:
-        raise MeshError(error)
+            raise MeshError(f"mesh.script {script!r}: no module meshes.{script} with a build() "
+                            "function") from None
+        try:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+            build(path, **parameters)
+        except TypeError as exc:
+            raise MeshError(f"mesh.script {script!r}: bad mesh.parameters ({exc})") from exc
+        except (SuperelementError, ValueError) as exc:
+            raise MeshError(f"mesh.script {script!r}: {exc}") from exc
+
+    on_rank0(comm, run, MeshError, MeshError)
     return Path(path)
 
 
@@ -127,15 +125,8 @@ def deck_to_msh(spec: Spec, out: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> Path:
     if not path.is_file():
         raise MeshError(f"mesh file {path} does not exist")
     facets = [i.group for i in spec.interfaces.values() if i.group is not None]
-    error = None
-    if comm.rank == 0:
-        try:
-            convert(path, out, [m.group for m in spec.materials], facets)
-        except MeshError as exc:
-            error = str(exc)
-    error = comm.bcast(error, root=0)
-    if error:
-        raise MeshError(error)
+    on_rank0(comm, lambda: convert(path, out, [m.group for m in spec.materials], facets),
+             MeshError, MeshError)
     return Path(out)
 
 

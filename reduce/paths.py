@@ -11,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from reduce.rank0 import on_rank0
 from superelement.atomic import check_output
 from superelement.errors import OutputPathError
 
@@ -70,13 +71,5 @@ def write_on_rank0(comm, path: str | Path, write: Callable[[], object],
     Raises:
         OutputPathError: on every rank, ``message(exc)``, when the write raised an OSError.
     """
-    error = None
-    if comm.rank == 0:
-        try:
-            write()
-        except OSError as exc:
-            error = message(exc)
-    error = comm.bcast(error, root=0)
-    if error:
-        raise OutputPathError(error)
+    on_rank0(comm, write, OSError, OutputPathError, message)
     return Path(path)

@@ -20,6 +20,7 @@ import gmsh
 import numpy as np
 
 from meshes import _gmsh
+from reduce.rank0 import on_rank0
 from superelement.errors import MeshError
 
 #: Tag offset of the cut facet groups written here.
@@ -44,18 +45,13 @@ def cut_mesh(source: Path, cuts: tuple[CutSpec, ...], names: tuple[str, ...], pa
     Raises:
         MeshError: a plane passes through cells, or a section gets no cell.
     """
-    error = None
-    if comm.rank == 0:
-        try:
-            with _gmsh.session("cut"):
-                gmsh.merge(str(source))
-                _cut(cuts, names)
-                _gmsh.write(path)
-        except MeshError as exc:
-            error = str(exc)
-    error = comm.bcast(error, root=0)
-    if error:
-        raise MeshError(error)
+    def write():
+        with _gmsh.session("cut"):
+            gmsh.merge(str(source))
+            _cut(cuts, names)
+            _gmsh.write(path)
+
+    on_rank0(comm, write, MeshError, MeshError)
     return Path(path)
 
 

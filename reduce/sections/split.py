@@ -14,6 +14,7 @@ from mpi4py import MPI
 import gmsh
 
 from meshes import _gmsh
+from reduce.rank0 import on_rank0
 from reduce.sections.spec import SectionSpec
 from superelement.errors import MeshError
 
@@ -31,16 +32,14 @@ def write_section_meshes(whole: Path, sections: tuple[SectionSpec, ...], folder:
         MeshError: a volume or facet group of a section is not in the whole mesh.
     """
     paths = {s.name: section_mesh_path(folder, s) for s in sections}
-    error = None
-    if comm.rank == 0:
-        try:
-            for s in sections:
+    def write():
+        for s in sections:
+            try:
                 _write_one(Path(whole), s, paths[s.name])
-        except MeshError as exc:
-            error = f"section {s.name!r}: {exc}"
-    error = comm.bcast(error, root=0)
-    if error:
-        raise MeshError(error)
+            except MeshError as exc:
+                raise MeshError(f"section {s.name!r}: {exc}") from exc
+
+    on_rank0(comm, write, MeshError, MeshError)
     return paths
 
 
