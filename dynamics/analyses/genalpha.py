@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynamics.elements.base import NODE_SIZE
+from dynamics.rotations import crosses
 
 
 @dataclass(frozen=True)
@@ -103,19 +104,10 @@ class StepState:
     pdot: np.ndarray
 
 
-def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Row-wise x × y of (n, 3) arrays (a third of the cost of np.cross on a few rows)."""
-    out = np.empty_like(x)
-    out[:, 0] = x[:, 1] * y[:, 2] - x[:, 2] * y[:, 1]
-    out[:, 1] = x[:, 2] * y[:, 0] - x[:, 0] * y[:, 2]
-    out[:, 2] = x[:, 0] * y[:, 1] - x[:, 1] * y[:, 0]
-    return out
-
-
 def _quat_vec(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Vector part of the products a ⊗ b, rows of (n, 4) arrays."""
     x, y = a[:, 1:], b[:, 1:]
-    return a[:, :1] * y + b[:, :1] * x + _cross(x, y)
+    return a[:, :1] * y + b[:, :1] * x + crosses(x, y)
 
 
 def normalization_rate_removed(asm, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -262,7 +254,7 @@ class ErrorNorm:
         if len(self.lam):
             lam, d = states[0][self.lam], full[self.lam]
             dphi = 2.0 * (lam[:, :1] * d[:, 1:] - d[:, :1] * lam[:, 1:])
-            dphi += 2.0 * _cross(lam[:, 1:], d[:, 1:])
+            dphi += 2.0 * crosses(lam[:, 1:], d[:, 1:])
             turned = self._turned(states) if rotations else self.turned
             total += float(np.sum((dphi / (self.atol_rot + self.rtol * turned)) ** 2))
         return float(np.sqrt(total / self.n))
