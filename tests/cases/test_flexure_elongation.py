@@ -1,8 +1,8 @@
 """The energy in the second-order elongation (cases.flexure.elongation) and the symmetric fit.
 
 References: an energy built as Ũ(ẽ) = ½ ẽᵀSẽ + (1/6) C̃ ẽ³ + (1/24) Q̃ ẽ⁴ with
-ẽ = e + ½ (eᵀAe) u1 and C̃, Q̃ off ε1, differentiated exactly by the chain rule; a random
-quartic for the plane fit.
+ẽ = e + ½ (eᵀAe) u1 and C̃, Q̃ off ε1, differentiated exactly by the chain rule.  (The
+symmetric plane fit is tested in test_flexure_higher_order_fit.py.)
 """
 
 import numpy as np
@@ -85,22 +85,3 @@ def test_fit_stretch_recovers_the_energy_and_its_axial_reaction_on_a_line(model)
         assert abs(hf.gradient(S, C, Q, x)[0] - sigma[0]) <= 1e-6 * scale
         np.testing.assert_allclose(hf.hessian(S, C, Q, x)[1:, 1:], H[1:, 1:], rtol=0,
                                    atol=1e-3 * np.abs(H[1:, 1:] - S[1:, 1:]).max() + 1e-12)
-
-
-def test_symmetric_fit_recovers_a_quartic_on_its_plane():
-    rng = np.random.default_rng(1)
-    k, n = 7, 2
-    a = rng.normal(size=(k, k))
-    S = a @ a.T + k * np.eye(k)
-    C = hf.symmetrize(rng.normal(size=(k,) * 3))
-    Q = hf.symmetrize(rng.normal(size=(k,) * 4))
-    D, _ = hf.directions(S, rng.normal(size=(5, k)), n)
-    s = rng.uniform(-1, 1, size=(12, n))
-    H = np.array([hf.hessian(S, C, Q, D @ x) for x in s])
-    G = np.array([hf.gradient(S, C, Q, D @ x) for x in s])
-    C2, Q2, residual = hf.fit_symmetric(S, D, s, H, G, 100.0)
-    assert residual < 1e-10
-    for x in rng.uniform(-1, 1, size=(3, n)):
-        e = D @ x
-        np.testing.assert_allclose(hf.hessian(S, C2, Q2, e), hf.hessian(S, C, Q, e), atol=1e-9)
-        np.testing.assert_allclose(hf.gradient(S, C2, Q2, e), hf.gradient(S, C, Q, e), atol=1e-9)

@@ -52,3 +52,17 @@ def test_directions_span_a_planar_path(quartic):
     d, sv = hf.directions(S, path, 2)
     assert sv[2] < 1e-12 * sv[0]
     np.testing.assert_allclose(d.T @ S @ d, np.eye(2), atol=1e-12)
+
+
+def test_symmetric_fit_recovers_a_quartic_on_its_plane(quartic):
+    """fit_symmetric (the symmetric entries of C and Q as the unknowns, Hessians and
+    gradients jointly) gives back the quartic on its plane."""
+    rng, S, C, Q, D, s = quartic
+    H = np.array([hf.hessian(S, C, Q, D @ x) for x in s])
+    G = np.array([hf.gradient(S, C, Q, D @ x) for x in s])
+    C2, Q2, residual = hf.fit_symmetric(S, D, s, H, G, 100.0)
+    assert residual < 1e-10
+    for x in rng.uniform(-1, 1, size=(3, D.shape[1])):
+        e = D @ x
+        np.testing.assert_allclose(hf.hessian(S, C2, Q2, e), hf.hessian(S, C, Q, e), atol=1e-9)
+        np.testing.assert_allclose(hf.gradient(S, C2, Q2, e), hf.gradient(S, C, Q, e), atol=1e-9)
