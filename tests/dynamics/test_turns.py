@@ -7,6 +7,7 @@ from flexure_data_helpers import ALU
 from dynamics.analyses.eigen import eigen_sweep
 from dynamics.analyses.static import solve_static
 from dynamics.analyses.transient import (
+    GeneralizedAlpha,
     TransientSettings,
     consistent_acceleration,
     mechanical_energy,
@@ -69,11 +70,10 @@ def test_driven_arm_turns_five_and_a_quarter_times_at_constant_speed():
     assert np.abs(torque - exact).max() < 1.5e-2 * m * g * L        # measured 6.0e-3
 
 
-def test_wound_torsion_spring_swings_through_five_turns():
-    """A body on an elastic hinge (k, J about the axis) started at ω0: θ = (ω0/ωn) sin ωn t
-    with amplitude 5.25 turns — the spring torque k θ needs the continued angle."""
-    k, J = 2.0, 0.5
-    wn, amplitude = np.sqrt(k / J), 5.25 * TURN
+def _wound_spring(k=2.0, J=0.5, turns=5.25):
+    """A body on an elastic hinge (k, J about z) started at ω0 = amplitude·ωn, so that
+    θ = amplitude · sin ωn t; returns (assembly, ωn, amplitude, v0)."""
+    wn, amplitude = np.sqrt(k / J), turns * TURN
     mech = Mechanism("torsion spring")
     mech.node("ground", [0, 0, 0])
     mech.fix("ground")
@@ -84,6 +84,19 @@ def test_wound_torsion_spring_swings_through_five_turns():
     asm = Assembly(mech.build())
     v0 = np.zeros(asm.n_q)
     v0[10:14] = 0.5 * lambda_matrix(asm.q0[10:14]).T @ np.array([0, 0, amplitude * wn])
+    return asm, wn, amplitude, v0
+
+
+def _energies(asm, r):
+    return np.array([mechanical_energy(asm.on_branch(a), q, v)
+                     for q, v, a in zip(r.q, r.v, r.angles, strict=True)])
+
+
+def test_wound_torsion_spring_swings_through_five_turns():
+    """A body on an elastic hinge (k, J about the axis) started at ω0: θ = (ω0/ωn) sin ωn t
+    with amplitude 5.25 turns — the spring torque k θ needs the continued angle."""
+    k = 2.0
+    asm, wn, amplitude, v0 = _wound_spring(k)
     r = solve_transient(asm, np.pi / wn, v0=v0,
                         settings=TransientSettings(h0=1e-3, rtol=1e-5, atol=1e-7))
     assert r.success, r.message
@@ -91,10 +104,36 @@ def test_wound_torsion_spring_swings_through_five_turns():
     assert theta.max() == pytest.approx(amplitude, rel=5e-3)       # measured 8.6e-4
     # measured 3.3e-3 (rtol 1e-4: 1.5e-2, 1e-6: 6.8e-4: the phase error of ρ∞ = 0.8)
     assert np.abs(theta - amplitude * np.sin(wn * r.t)).max() < 1e-2 * amplitude
-    energy = np.array([mechanical_energy(asm.on_branch(a), q, v)
-                       for q, v, a in zip(r.q, r.v, r.angles, strict=True)])
+    energy = _energies(asm, r)
     assert energy[0] == pytest.approx(0.5 * k * amplitude**2, rel=1e-12)
     assert np.ptp(energy) < 1e-2 * energy[0]                        # measured 6e-3
+
+
+@pytest.mark.parametrize("rtol", [1e-4, 1e-5])
+def test_rho_one_spins_a_body_through_five_turns_with_the_exact_phase(rtol):
+    """The same spring with ρ∞ = 1: the step size of ρ∞ < 1 and the exact amplitude and
+    phase, since the Euler-parameter rates are made tangent after every step
+    (genalpha.normalization_rate_removed; without it the step size collapses: 199 973
+    steps instead of 345 for the same half period, measured)."""
+    k = 2.0
+    asm, wn, amplitude, v0 = _wound_spring(k)
+    s = TransientSettings(h0=1e-3, rtol=rtol, atol=rtol / 100, scheme=GeneralizedAlpha(1.0),
+                          max_steps=5000)
+    r = solve_transient(asm, np.pi / wn, v0=v0, settings=s)
+    assert r.success, r.message
+    assert len(r.t) < {1e-4: 600, 1e-5: 1100}[rtol]             # measured 345 / 647 steps
+    theta = r.angles[:, 0]
+    phase = np.abs(theta - amplitude * np.sin(wn * r.t)).max() / amplitude
+    assert phase < {1e-4: 5e-3, 1e-5: 1.5e-3}[rtol]              # measured 2.4e-3 / 6.8e-4
+    assert theta.max() == pytest.approx(amplitude, rel=1e-4)     # measured 9e-7 / 1.9e-5
+    lam, rate = r.q[:, 10:14], r.v[:, 10:14]
+    assert np.abs(np.einsum("ij,ij->i", lam, rate)).max() < 1e-12
+    energy = _energies(asm, r)
+    assert energy[0] == pytest.approx(0.5 * k * amplitude ** 2, rel=1e-12)
+    # projected after every step (ρ∞ = 1) but where the body stands still (no motion to
+    # carry the correction, counted as skipped): measured 3.7e-8 at rtol 1e-4
+    assert r.invariants.projected == "energy"
+    assert np.ptp(energy) < 1e-6 * energy[0]
 
 
 def _cantilever_with_spring(n, beam_rotation, spring_rotation, length=0.04):
