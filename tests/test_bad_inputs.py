@@ -41,11 +41,12 @@ from superelement.atomic import PARTIAL_MARK
 
 ROOT = Path(__file__).resolve().parents[1]
 CATALOGUE = ROOT / "tests" / "bad_inputs"
-COMMANDS = ("reduce", "reduce.sections", "solidfe", "dynamics", "meshes", "cases")
+COMMANDS = ("reduce", "reduce.sections", "solidfe", "dynamics", "meshes", "cases",
+            "cases.flexure.side_by_side")
 HAVE_DOLFINX = importlib.util.find_spec("dolfinx") is not None
 HAVE_GMSH = importlib.util.find_spec("gmsh") is not None
 #: Commands that need the reduce extra (DOLFINx, gmsh) to run at all.
-HEAVY = {"reduce", "reduce.sections", "solidfe", "cases"}
+HEAVY = {"reduce", "reduce.sections", "solidfe", "cases", "cases.flexure.side_by_side"}
 
 
 def _cases() -> list[tuple[str, Path]]:

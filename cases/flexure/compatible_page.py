@@ -250,4 +250,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import sys
+
+    from superelement.command import run_command
+
+    sys.exit(run_command("python -m cases.flexure.compatible_page", main))

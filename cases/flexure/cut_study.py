@@ -305,6 +305,21 @@ def study_arguments(prog: str, description: str | None):
     return parser
 
 
+def study_options(parser, argv: list[str] | None):
+    """The parsed options of :func:`study_arguments`' parser, the folders checked first.
+
+    Raises:
+        OutputPathError: ``--out`` or ``--docs`` is a file, lies under a file or cannot be
+            written — before any work.
+    """
+    from superelement.atomic import check_output
+
+    args = parser.parse_args(argv)
+    check_output(args.out, what="work folder (--out)", folder=True)
+    check_output(args.docs, what="docs folder (--docs)", folder=True)
+    return args
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m cases.flexure.cut_study [--out DIR] [--docs DIR] [--no-reuse]``.
 
@@ -314,7 +329,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from cases import common
 
-    args = study_arguments("python -m cases.flexure.cut_study", __doc__).parse_args(argv)
+    args = study_options(study_arguments("python -m cases.flexure.cut_study", __doc__), argv)
     say = common.progress_printer(False, sys.stderr, prefix="flexure: ")
     study = run(Flexure(), Path(args.out), not args.no_reuse, say)
     page = Path(args.docs) / "flexure.md"
@@ -326,4 +341,6 @@ def main(argv: list[str] | None = None) -> int:
 if __name__ == "__main__":
     import sys
 
-    sys.exit(main())
+    from superelement.command import run_command
+
+    sys.exit(run_command("python -m cases.flexure.cut_study", main))

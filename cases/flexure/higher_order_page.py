@@ -17,7 +17,7 @@ import numpy as np
 from cases.common import splice_section
 from cases.flexure import higher_order as ho
 from cases.flexure import higher_order_study as hs
-from cases.flexure.cut_study import _worst, study_arguments
+from cases.flexure.cut_study import _worst, study_arguments, study_options
 from cases.flexure.parameters import Flexure
 from superelement.atomic import save_figure, write_text_atomic
 
@@ -238,7 +238,7 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = study_arguments("python -m cases.flexure.higher_order_page", __doc__)
     parser.add_argument("--nu0", action="store_true", help="also the ν = 0 study")
-    args = parser.parse_args(argv)
+    args = study_options(parser, argv)
     say = common.progress_printer(False, sys.stderr, prefix="flexure: ")
     base = Flexure()
     studies = [hs.run(base, Path(args.out), not args.no_reuse, say)]
@@ -255,4 +255,8 @@ def main(argv: list[str] | None = None) -> int:
 __all__ = ["ho", "main", "section", "splice"]
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import sys
+
+    from superelement.command import run_command
+
+    sys.exit(run_command("python -m cases.flexure.higher_order_page", main))

@@ -410,10 +410,10 @@ def main(argv: list[str] | None = None) -> int:
     import time
 
     from cases import common
-    from cases.flexure.cut_study import study_arguments
+    from cases.flexure.cut_study import study_arguments, study_options
     from superelement.atomic import write_text_atomic
 
-    args = study_arguments("python -m cases.flexure.side_by_side", __doc__).parse_args(argv)
+    args = study_options(study_arguments("python -m cases.flexure.side_by_side", __doc__), argv)
     say = common.progress_printer(False, sys.stderr, prefix="flexure: ")
     t0 = time.perf_counter()
     found = collect(Flexure(), Path(args.out), not args.no_reuse, say)
@@ -427,4 +427,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import sys
+
+    from superelement.command import run_command
+
+    sys.exit(run_command("python -m cases.flexure.side_by_side", main))
